@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(macdec VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "MacDec-POMDP search-and-rescue simulator and PoEM/iSEM policy learning")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MACDEC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MACDEC_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(MACDEC_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+
+# Dependencies: Debian packages only (scripts/install-deps.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings and sanitizers for project code only; third-party headers come in as SYSTEM.
+add_library(macdec_warnings INTERFACE)
+target_compile_options(macdec_warnings INTERFACE -Wall -Wextra -Werror)
+if(MACDEC_SANITIZE)
+  target_compile_options(macdec_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined)
+  target_link_options(macdec_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# The program version stamped into every dataset and result file.
+add_compile_definitions(MACDEC_VERSION="${PROJECT_VERSION}")
+
+add_subdirectory(engine)
+add_subdirectory(models)
+add_subdirectory(learning)
+add_subdirectory(experiments)
+
+if(MACDEC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,12 @@
+# engine: domain-free discrete-event simulation core (time, events, random streams,
+# continuous dynamics, episode logs, thread pool). Knows nothing of robots or SAR.
+add_library(macdec_engine
+  event_queue.cpp
+  random_stream.cpp
+  continuous_system.cpp
+  thread_pool.cpp
+)
+target_include_directories(macdec_engine PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(macdec_engine
+  PUBLIC Eigen3::Eigen Boost::headers Threads::Threads
+  PRIVATE macdec_warnings)

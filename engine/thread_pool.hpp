@@ -1,0 +1,47 @@
+#pragma once
+// A fixed-size thread pool with a blocking, nestable parallel_for. Results must be written
+// by index, so the outcome never depends on the number of threads. A caller of parallel_for
+// (a worker included) runs unclaimed items itself, so nested loops cannot deadlock.
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <deque>
+#include <exception>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace engine {
+
+class ThreadPool {
+ public:
+  // `threads` is the total parallelism including the calling thread; 1 runs everything inline.
+  explicit ThreadPool(unsigned threads);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  unsigned size() const { return static_cast<unsigned>(workers_.size()) + 1; }
+
+  // Calls body(i) for i in [0, n) and returns when all are done. If any call throws, the
+  // exception of the lowest index is rethrown (after all items have finished).
+  void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body);
+
+  // The number of hardware threads, at least 1.
+  static unsigned hardware_threads();
+
+ private:
+  struct Batch;
+  void worker_loop();
+  static bool run_one(Batch& batch);
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::shared_ptr<Batch>> batches_;
+  bool stopping_ = false;
+};
+
+}  // namespace engine

@@ -1,0 +1,51 @@
+// macdec: one program, one subcommand per job (simulate, collect, learn, evaluate, sweep, render).
+#include <exception>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "experiments/cli/command.hpp"
+
+namespace {
+
+void print_usage(std::ostream& out) {
+  out << "usage: macdec <command> [options]   (macdec <command> --help for its options)\n\ncommands:\n";
+  for (const auto& c : experiments::cli::commands()) {
+    std::string name = c.name;
+    name.resize(12, ' ');
+    out << "  " << name << c.summary << "\n";
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    print_usage(std::cerr);
+    return 2;
+  }
+  const std::string name = argv[1];
+  if (name == "--help" || name == "-h" || name == "help") {
+    print_usage(std::cout);
+    return 0;
+  }
+  if (name == "--version") {
+    std::cout << "macdec " << MACDEC_VERSION << "\n";
+    return 0;
+  }
+  const std::vector<std::string> args(argv + 2, argv + argc);
+  for (const auto& c : experiments::cli::commands()) {
+    if (name != c.name) continue;
+    try {
+      return c.run(args);
+    } catch (const experiments::cli::UsageError& e) {
+      std::cerr << "macdec " << name << ": " << e.what() << " (see macdec " << name << " --help)\n";
+      return 2;
+    } catch (const std::exception& e) {
+      std::cerr << "macdec " << name << ": error: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  std::cerr << "macdec: unknown command '" << name << "' (see macdec --help)\n";
+  return 2;
+}

@@ -1,0 +1,28 @@
+#include <iostream>
+
+#include "experiments/cli/command.hpp"
+
+namespace experiments::cli {
+
+namespace po = boost::program_options;
+
+bool parse_options(const std::string& command, const std::string& usage, const std::vector<std::string>& args,
+                   po::options_description& options, po::variables_map& vm,
+                   const po::positional_options_description* positional) {
+  options.add_options()("help,h", "show this help");
+  try {
+    auto parser = po::command_line_parser(args).options(options);
+    if (positional) parser.positional(*positional);
+    po::store(parser.run(), vm);
+    if (vm.count("help")) {
+      std::cout << "usage: macdec " << command << " " << usage << "\n\n" << options << "\n";
+      return false;
+    }
+    po::notify(vm);
+  } catch (const po::error& e) {
+    throw UsageError(e.what());
+  }
+  return true;
+}
+
+}  // namespace experiments::cli

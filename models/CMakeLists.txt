@@ -1,0 +1,4 @@
+# models: the search-and-rescue MacDec-POMDP on the engine (world, robots, victims,
+# observations, communication, macro-actions, policies).
+add_library(macdec_models INTERFACE)
+target_link_libraries(macdec_models INTERFACE macdec_engine)

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds (Release) and runs the whole test suite through CTest.
+# With --sanitize, builds into build-sanitize with AddressSanitizer + UBSan and runs it there.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+
+build_dir=build
+extra=()
+if [ "${1:-}" = "--sanitize" ]; then
+  build_dir=build-sanitize
+  extra=(-DMACDEC_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMACDEC_BUILD_BENCHMARKS=OFF)
+else
+  extra=(-DCMAKE_BUILD_TYPE=Release)
+fi
+jobs=$(nproc 2>/dev/null || echo 2)
+cmake -S . -B "$build_dir" "${extra[@]}" >/dev/null
+cmake --build "$build_dir" -j "$jobs"
+ctest --test-dir "$build_dir" --output-on-failure -j "$jobs"
