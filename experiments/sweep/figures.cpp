@@ -1,0 +1,143 @@
+#include "experiments/sweep/figures.hpp"
+
+#include <cstdlib>
+#include <iomanip>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <tuple>
+
+#include "experiments/sweep/records.hpp"
+
+namespace experiments {
+
+namespace {
+
+double axis_value(const GroupKey& g, SweepAxis x) {
+  switch (x) {
+    case SweepAxis::K: return g.K;
+    case SweepAxis::M: return g.M;
+    case SweepAxis::Q: return g.Q;
+    case SweepAxis::rho: return g.rho;
+  }
+  return 0.0;
+}
+
+std::string axis_label(SweepAxis x) {
+  switch (x) {
+    case SweepAxis::K: return "training episodes K";
+    case SweepAxis::M: return "iSEM threads M";
+    case SweepAxis::Q: return "controller nodes |Q_n|";
+    case SweepAxis::rho: return "expert share rho";
+  }
+  return "";
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) out += (c == '"' ? std::string("\\\"") : std::string(1, c));
+  return out + "\"";
+}
+
+}  // namespace
+
+FigureFiles draw_figure(const std::vector<SummaryRow>& rows, const std::vector<ReferenceRow>& references,
+                        SweepAxis x, const std::string& metric, const std::string& title, const std::string& dir,
+                        const std::string& stem) {
+  // Which dimensions other than x vary: they name the series.
+  std::set<double> rhos;
+  std::set<int> Ks, Ms, Qs;
+  for (const auto& r : rows) {
+    rhos.insert(r.group.rho);
+    Ks.insert(r.group.K);
+    Qs.insert(r.group.Q);
+    if (r.group.algorithm == Algorithm::isem) Ms.insert(r.group.M);
+  }
+  auto series_name = [&](const GroupKey& g) {
+    std::ostringstream s;
+    s << (g.algorithm == Algorithm::poem ? "PoEM" : "iSEM");
+    if (x != SweepAxis::rho && rhos.size() > 1) s << " rho=" << g.rho;
+    if (x != SweepAxis::K && Ks.size() > 1) s << " K=" << g.K;
+    if (x != SweepAxis::Q && Qs.size() > 1) s << " Q=" << g.Q;
+    if (x != SweepAxis::M && g.algorithm == Algorithm::isem && Ms.size() > 1) s << " M=" << g.M;
+    return s.str();
+  };
+  // series -> x -> (mean, sd)
+  std::map<std::string, std::map<double, std::pair<double, double>>> series;
+  std::map<std::string, double> flat;  // PoEM when x = M: a constant line
+  for (const auto& r : rows) {
+    const auto it = r.metrics.find(metric);
+    if (it == r.metrics.end()) throw std::invalid_argument("draw_figure: unknown metric " + metric);
+    if (x == SweepAxis::M && r.group.algorithm == Algorithm::poem) {
+      flat[series_name(r.group) + " (M = 1)"] = it->second.mean;
+      continue;
+    }
+    series[series_name(r.group)][axis_value(r.group, x)] = {it->second.mean, it->second.sd};
+  }
+
+  FigureFiles files{dir + "/" + stem + ".dat", dir + "/" + stem + ".gp", dir + "/" + stem + ".png",
+                    dir + "/" + stem + ".svg"};
+  std::ostringstream data;
+  data << std::setprecision(10);
+  std::vector<std::string> names;
+  for (const auto& [name, points] : series) {
+    data << "# " << name << "\n";
+    for (const auto& [xv, ms] : points) data << xv << " " << ms.first << " " << ms.second << "\n";
+    data << "\n\n";
+    names.push_back(name);
+  }
+  write_file_atomically(files.data, data.str());
+
+  std::ostringstream gp;
+  gp << std::setprecision(10);
+  gp << "# Regenerate with: gnuplot " << stem << ".gp (run inside this folder)\n";
+  gp << "set title " << quote(title) << " noenhanced\n";
+  gp << "set xlabel " << quote(axis_label(x)) << " noenhanced\n";
+  gp << "set ylabel " << quote(metric == "test_value" ? "test (hold-out) value, eq. 1" : metric) << " noenhanced\n";
+  gp << "set key outside right top noenhanced\nset grid\n";
+  if (x == SweepAxis::K || x == SweepAxis::M) gp << "set logscale x 2\n";
+  double xmin = 1e300, xmax = -1e300;
+  for (const auto& [name, points] : series)
+    for (const auto& [xv, ms] : points) {
+      xmin = std::min(xmin, xv);
+      xmax = std::max(xmax, xv);
+    }
+  if (xmin <= xmax) {
+    const bool log = x == SweepAxis::K || x == SweepAxis::M;
+    const double lo = log ? xmin / 1.25 : xmin - 0.05 * (xmax - xmin + 1), hi = log ? xmax * 1.25 : xmax + 0.05 * (xmax - xmin + 1);
+    gp << "set xrange [" << lo << ":" << hi << "]\n";
+  }
+  std::vector<std::string> plots;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    plots.push_back("'" + stem + ".dat' index " + std::to_string(i) + " using 1:2:3 with yerrorlines lw 2 title " +
+                    quote(names[i]));
+  for (const auto& [name, value] : flat)
+    plots.push_back(std::to_string(value) + " with lines dt 2 lw 2 title " + quote(name));
+  if (metric == "test_value" || metric == "onpolicy_value" || metric == "victims_saved" || metric == "victims_lost") {
+    for (const auto& ref : references) {
+      const double v = metric == "victims_saved" ? ref.victims_saved.mean
+                       : metric == "victims_lost" ? ref.victims_lost.mean
+                                                  : ref.onpolicy_value.mean;
+      std::ostringstream name;
+      name << (ref.policy == "expert" ? "expert" : "behaviour rho=") ;
+      if (ref.policy != "expert") name << ref.rho;
+      name << " (on-policy)";
+      plots.push_back(std::to_string(v) + " with lines dt 3 lw 1 title " + quote(name.str()));
+    }
+  }
+  if (plots.empty()) throw std::runtime_error("draw_figure: nothing to plot");
+  std::string plot_cmd = "plot ";
+  for (std::size_t i = 0; i < plots.size(); ++i) plot_cmd += (i ? ", \\\n     " : "") + plots[i];
+  gp << "set terminal pngcairo size 1000,600 noenhanced\nset output '" << stem << ".png'\n" << plot_cmd << "\n";
+  gp << "set terminal svg size 1000,600 dynamic noenhanced\nset output '" << stem << ".svg'\nreplot\nunset output\n";
+  write_file_atomically(files.script, gp.str());
+
+  const std::string cmd = "cd " + quote(dir) + " && gnuplot " + quote(stem + ".gp") + " 2>" + quote(stem + ".gnuplot.log");
+  if (std::system(cmd.c_str()) != 0)
+    throw std::runtime_error("gnuplot failed on " + files.script + " (see " + dir + "/" + stem + ".gnuplot.log)");
+  std::remove((dir + "/" + stem + ".gnuplot.log").c_str());
+  return files;
+}
+
+}  // namespace experiments

@@ -1,0 +1,149 @@
+#include "experiments/sweep/records.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+namespace experiments {
+
+namespace fs = std::filesystem;
+
+nlohmann::json to_json(const CellRecord& r, bool with_timings) {
+  const auto& m = r.metrics;
+  nlohmann::json j{
+      {"algorithm", algorithm_name(r.key.algorithm)},
+      {"rho", r.key.rho},
+      {"K", r.key.K},
+      {"M", r.key.M},
+      {"Q", r.key.Q},
+      {"repetition", r.key.repetition},
+      {"test_value", m.test_value},
+      {"test_ess", m.test_ess},
+      {"eval_value", m.eval_value},
+      {"onpolicy_value", m.onpolicy_value},
+      {"onpolicy_se", m.onpolicy_se},
+      {"victims_saved", m.victims_saved},
+      {"victims_lost", m.victims_lost},
+      {"poem_iterations", m.poem_iterations},
+      {"poem_runs", m.poem_runs},
+      {"isem_restarts", m.isem_restarts},
+      {"isem_iterations", m.isem_iterations},
+      {"best_eval_per_iteration", m.best_eval_per_iteration},
+  };
+  if (with_timings) {
+    j["collect_seconds"] = m.collect_seconds;
+    j["learn_seconds"] = m.learn_seconds;
+    j["evaluate_seconds"] = m.evaluate_seconds;
+  }
+  return j;
+}
+
+CellRecord record_from_json(const nlohmann::json& j) {
+  CellRecord r;
+  const std::string algo = j.at("algorithm").get<std::string>();
+  if (algo != "poem" && algo != "isem") throw std::runtime_error("unknown algorithm \"" + algo + "\"");
+  r.key.algorithm = algo == "poem" ? Algorithm::poem : Algorithm::isem;
+  r.key.rho = j.at("rho").get<double>();
+  r.key.K = j.at("K").get<int>();
+  r.key.M = j.at("M").get<int>();
+  r.key.Q = j.at("Q").get<int>();
+  r.key.repetition = j.at("repetition").get<int>();
+  auto& m = r.metrics;
+  m.test_value = j.at("test_value").get<double>();
+  m.test_ess = j.at("test_ess").get<double>();
+  m.eval_value = j.at("eval_value").get<double>();
+  m.onpolicy_value = j.at("onpolicy_value").get<double>();
+  m.onpolicy_se = j.at("onpolicy_se").get<double>();
+  m.victims_saved = j.at("victims_saved").get<double>();
+  m.victims_lost = j.at("victims_lost").get<double>();
+  m.poem_iterations = j.at("poem_iterations").get<int>();
+  m.poem_runs = j.at("poem_runs").get<int>();
+  m.isem_restarts = j.at("isem_restarts").get<int>();
+  m.isem_iterations = j.at("isem_iterations").get<int>();
+  m.best_eval_per_iteration = j.at("best_eval_per_iteration").get<std::vector<double>>();
+  m.collect_seconds = j.value("collect_seconds", 0.0);
+  m.learn_seconds = j.value("learn_seconds", 0.0);
+  m.evaluate_seconds = j.value("evaluate_seconds", 0.0);
+  return r;
+}
+
+const std::vector<MetricInfo>& summary_metrics() {
+  static const std::vector<MetricInfo> metrics{
+      {"test_value", [](const CellMetrics& m) { return m.test_value; }},
+      {"onpolicy_value", [](const CellMetrics& m) { return m.onpolicy_value; }},
+      {"victims_saved", [](const CellMetrics& m) { return m.victims_saved; }},
+      {"victims_lost", [](const CellMetrics& m) { return m.victims_lost; }},
+      {"test_ess", [](const CellMetrics& m) { return m.test_ess; }},
+      {"eval_value", [](const CellMetrics& m) { return m.eval_value; }},
+      {"run_time_s", [](const CellMetrics& m) { return m.collect_seconds + m.learn_seconds + m.evaluate_seconds; }},
+      {"learn_time_s", [](const CellMetrics& m) { return m.learn_seconds; }},
+      {"poem_iterations", [](const CellMetrics& m) { return static_cast<double>(m.poem_iterations); }},
+      {"isem_restarts", [](const CellMetrics& m) { return static_cast<double>(m.isem_restarts); }},
+  };
+  return metrics;
+}
+
+RecordStore::RecordStore(std::string path) : path_(std::move(path)) {}
+
+void RecordStore::load() {
+  records_.clear();
+  std::ifstream in(path_, std::ios::binary);
+  if (!in) return;  // no records yet
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  std::size_t pos = 0, line_no = 0, good_end = 0;
+  while (pos < text.size()) {
+    const std::size_t nl = text.find('\n', pos);
+    ++line_no;
+    if (nl == std::string::npos) break;  // partial last line: the writer died mid-line
+    const std::string line = text.substr(pos, nl - pos);
+    try {
+      const CellRecord r = record_from_json(nlohmann::json::parse(line));
+      records_[r.key] = r;
+    } catch (const std::exception& e) {
+      throw std::runtime_error(path_ + ":" + std::to_string(line_no) + ": damaged record: " + e.what());
+    }
+    pos = nl + 1;
+    good_end = pos;
+  }
+  if (good_end < text.size()) fs::resize_file(path_, good_end);
+}
+
+void RecordStore::append(const CellRecord& record) {
+  const std::string line = to_json(record).dump() + "\n";
+  const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  if (fd < 0) throw std::runtime_error(path_ + ": cannot open for appending");
+  const ssize_t n = ::write(fd, line.data(), line.size());
+  const bool ok = n == static_cast<ssize_t>(line.size()) && ::fsync(fd) == 0;
+  ::close(fd);
+  if (!ok) throw std::runtime_error(path_ + ": write failed");
+  records_[record.key] = record;
+}
+
+void RecordStore::rewrite_sorted() const {
+  std::string text;
+  for (const auto& [key, r] : records_) text += to_json(r).dump() + "\n";
+  write_file_atomically(path_, text);
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const fs::path target(path);
+  if (target.has_parent_path()) fs::create_directories(target.parent_path());
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(tmp + ": cannot open for writing");
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(tmp + ": write failed");
+  }
+  fs::rename(tmp, target);
+}
+
+}  // namespace experiments

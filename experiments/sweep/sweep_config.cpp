@@ -1,0 +1,145 @@
+#include "experiments/sweep/sweep_config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <tuple>
+
+#include "experiments/json_fields.hpp"
+
+namespace experiments {
+
+const char* algorithm_name(Algorithm a) { return a == Algorithm::poem ? "poem" : "isem"; }
+
+const char* axis_name(SweepAxis a) {
+  switch (a) {
+    case SweepAxis::K: return "K";
+    case SweepAxis::M: return "M";
+    case SweepAxis::Q: return "Q";
+    case SweepAxis::rho: return "rho";
+  }
+  return "?";
+}
+
+int SweepConfig::eval_episodes(int K) const {
+  return std::max(evaluation.eval_min, static_cast<int>(std::lround(evaluation.eval_fraction * K)));
+}
+
+namespace {
+
+template <class T>
+void require_distinct(const JsonFields& f, const char* key, const std::vector<T>& values) {
+  std::set<T> seen(values.begin(), values.end());
+  if (seen.size() != values.size()) f.fail(key, "expected distinct values, got a repeated one");
+}
+
+std::vector<int> to_int(const std::vector<std::int64_t>& v) { return {v.begin(), v.end()}; }
+
+}  // namespace
+
+SweepConfig parse_sweep_config(const nlohmann::json& json, const std::string& file) {
+  SweepConfig c;
+  c.file = file;
+  c.source = json;
+  const JsonFields top(json, file, "");
+  top.only({"name", "description", "scenario", "output_dir", "grid", "algorithms", "repetitions", "seed", "poem",
+            "isem", "evaluation", "figure"});
+  c.name = top.string("name");
+  for (char ch : c.name)
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_'))
+      top.fail("name", "expected letters, digits, '-' or '_' only (it names the output folder), got \"" + c.name + "\"");
+  c.description = top.string_or("description", "");
+  c.scenario = top.string("scenario");
+  c.output_dir = top.string_or("output_dir", "results/" + c.name);
+
+  const JsonFields grid = top.object("grid");
+  grid.only({"rho", "K", "M", "Q"});
+  c.grid.rho = grid.numbers("rho", 0.0, 1.0);
+  c.grid.K = to_int(grid.integers("K", 1, 1'000'000));
+  c.grid.M = to_int(grid.integers("M", 1, 1024));
+  c.grid.Q = to_int(grid.integers("Q", 1, 64));
+  require_distinct(grid, "rho", c.grid.rho);
+  require_distinct(grid, "K", c.grid.K);
+  require_distinct(grid, "M", c.grid.M);
+  require_distinct(grid, "Q", c.grid.Q);
+
+  for (const auto& a : top.choices("algorithms", {"poem", "isem"}))
+    c.algorithms.push_back(a == "poem" ? Algorithm::poem : Algorithm::isem);
+  {
+    std::set<Algorithm> seen(c.algorithms.begin(), c.algorithms.end());
+    if (seen.size() != c.algorithms.size()) top.fail("algorithms", "expected distinct algorithms");
+  }
+  c.repetitions = static_cast<int>(top.integer("repetitions", 1, 10'000));
+  c.seed = top.seed("seed");
+
+  if (top.has("poem")) {
+    const JsonFields p = top.object("poem");
+    p.only({"tolerance", "max_iterations"});
+    c.poem.tolerance = p.number_or("tolerance", c.poem.tolerance, 0.0, 1.0);
+    if (!(c.poem.tolerance > 0.0)) p.fail("tolerance", "expected a positive number");
+    c.poem.max_iterations = static_cast<int>(p.integer_or("max_iterations", c.poem.max_iterations, 1, 100'000));
+  }
+  if (top.has("isem")) {
+    const JsonFields s = top.object("isem");
+    s.only({"epsilon", "t_max"});
+    c.isem.epsilon = s.number_or("epsilon", c.isem.epsilon, 0.0, 1e9);
+    c.isem.t_max = static_cast<int>(s.integer_or("t_max", c.isem.t_max, 1, 10'000));
+  }
+  if (top.has("evaluation")) {
+    const JsonFields e = top.object("evaluation");
+    e.only({"eval_fraction", "eval_min", "test_episodes", "onpolicy_episodes", "reference_episodes"});
+    c.evaluation.eval_fraction = e.number_or("eval_fraction", c.evaluation.eval_fraction, 0.0, 100.0);
+    c.evaluation.eval_min = static_cast<int>(e.integer_or("eval_min", c.evaluation.eval_min, 1, 1'000'000));
+    c.evaluation.test_episodes = static_cast<int>(e.integer_or("test_episodes", c.evaluation.test_episodes, 1, 10'000'000));
+    c.evaluation.onpolicy_episodes =
+        static_cast<int>(e.integer_or("onpolicy_episodes", c.evaluation.onpolicy_episodes, 1, 10'000'000));
+    c.evaluation.reference_episodes =
+        static_cast<int>(e.integer_or("reference_episodes", c.evaluation.reference_episodes, 1, 10'000'000));
+  }
+  if (top.has("figure")) {
+    const JsonFields f = top.object("figure");
+    f.only({"x", "title"});
+    const std::string x = f.choice("x", {"K", "M", "Q", "rho"});
+    c.figure.x = x == "K" ? SweepAxis::K : x == "M" ? SweepAxis::M : x == "Q" ? SweepAxis::Q : SweepAxis::rho;
+    c.figure.title = f.string_or("title", c.name);
+  } else {
+    c.figure.title = c.name;
+  }
+  const bool has_isem = std::find(c.algorithms.begin(), c.algorithms.end(), Algorithm::isem) != c.algorithms.end();
+  if (c.figure.x == SweepAxis::M && !has_isem)
+    top.fail("figure.x", "\"M\" needs \"isem\" among the algorithms (PoEM has no slots)");
+  return c;
+}
+
+SweepConfig load_sweep_config(const std::string& file) { return parse_sweep_config(read_json_file(file), file); }
+
+bool operator<(const CellKey& a, const CellKey& b) {
+  return std::tie(a.rho, a.K, a.Q, a.M, a.algorithm, a.repetition) <
+         std::tie(b.rho, b.K, b.Q, b.M, b.algorithm, b.repetition);
+}
+
+std::string to_string(const CellKey& k) {
+  std::ostringstream s;
+  s << algorithm_name(k.algorithm) << " rho=" << k.rho << " K=" << k.K << " M=" << k.M << " Q=" << k.Q
+    << " rep=" << k.repetition;
+  return s.str();
+}
+
+std::vector<CellKey> enumerate_cells(const SweepConfig& c) {
+  std::vector<CellKey> cells;
+  for (int rep = 0; rep < c.repetitions; ++rep)
+    for (double rho : c.grid.rho)
+      for (int K : c.grid.K)
+        for (int Q : c.grid.Q)
+          for (Algorithm a : c.algorithms) {
+            if (a == Algorithm::poem) {
+              cells.push_back({a, rho, K, 1, Q, rep});
+            } else {
+              for (int M : c.grid.M) cells.push_back({a, rho, K, M, Q, rep});
+            }
+          }
+  return cells;
+}
+
+}  // namespace experiments

@@ -1,0 +1,89 @@
+#pragma once
+// A sweep: the grid of (rho, K, M, |Q_n|) cells, the algorithms, repetitions, seeds and the
+// settings of learning and evaluation. Parsed and validated in one place; nothing else reads
+// the JSON.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace experiments {
+
+enum class Algorithm { poem, isem };
+const char* algorithm_name(Algorithm a);
+
+// The x axis of a figure: which grid dimension varies.
+enum class SweepAxis { K, M, Q, rho };
+const char* axis_name(SweepAxis a);
+
+struct SweepGrid {
+  std::vector<double> rho;       // expert share of the behaviour policy, in [0, 1]
+  std::vector<int> K;            // training episodes
+  std::vector<int> M;            // iSEM slots (PoEM always uses 1)
+  std::vector<int> Q;            // controller nodes per agent
+};
+
+struct PoemSettings {
+  double tolerance = 1e-6;   // relative gain of the objective that stops PoEM
+  int max_iterations = 300;
+};
+
+struct IsemSettings {
+  double epsilon = 0.05;  // in value units
+  int t_max = 10;
+};
+
+struct EvaluationSettings {
+  double eval_fraction = 0.25;  // |D_eval| = max(eval_min, round(fraction * K))
+  int eval_min = 25;
+  int test_episodes = 1000;     // |D_test|
+  int onpolicy_episodes = 1000;
+  int reference_episodes = 1000;  // on-policy runs of the expert and behaviour policies
+};
+
+struct FigureSettings {
+  SweepAxis x = SweepAxis::K;
+  std::string title;
+};
+
+struct SweepConfig {
+  std::string file;  // where it was read from
+  std::string name;
+  std::string description;
+  std::string scenario;    // scenario JSON path (relative paths: to the working directory)
+  std::string output_dir;  // results/<name> by default
+  SweepGrid grid;
+  std::vector<Algorithm> algorithms;
+  int repetitions = 10;
+  std::uint64_t seed = 0;
+  PoemSettings poem;
+  IsemSettings isem;
+  EvaluationSettings evaluation;
+  FigureSettings figure;
+  nlohmann::json source;  // the exact JSON read, stored beside the results
+
+  int eval_episodes(int K) const;
+};
+
+// Throws ConfigError naming the file and key on any problem.
+SweepConfig load_sweep_config(const std::string& file);
+SweepConfig parse_sweep_config(const nlohmann::json& json, const std::string& file);
+
+// One unit of work: a cell of the grid for one algorithm and one repetition.
+struct CellKey {
+  Algorithm algorithm = Algorithm::poem;
+  double rho = 0.0;
+  int K = 0;
+  int M = 1;  // 1 for PoEM
+  int Q = 1;
+  int repetition = 0;
+  friend bool operator==(const CellKey&, const CellKey&) = default;
+};
+bool operator<(const CellKey& a, const CellKey& b);
+std::string to_string(const CellKey& key);
+
+// Every (cell, repetition) of the sweep in a fixed order; PoEM cells do not vary M.
+std::vector<CellKey> enumerate_cells(const SweepConfig& config);
+
+}  // namespace experiments
