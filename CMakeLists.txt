@@ -13,6 +13,7 @@ endif()
 option(MACDEC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MACDEC_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(MACDEC_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+option(MACDEC_WITH_MPI "Distribute sweeps over MPI ranks (Open MPI and Boost.MPI)" OFF)
 
 # Dependencies: Debian packages only (scripts/install-deps.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -2,21 +2,47 @@
 # the command-line program.
 add_library(macdec_experiments
   json_fields.cpp
+  statistics.cpp
+  progress.cpp
+  episode_runner.cpp
+  data_collection.cpp
+  on_policy.cpp
+  controller_policy.cpp
   sweep/sweep_config.cpp
   sweep/records.cpp
   sweep/summary.cpp
   sweep/figures.cpp
+  sweep/sweep_runner.cpp
+  render/trace_reader.cpp
+  render/svg_render.cpp
+  render/html_replay.cpp
+  render/html_template.cpp
+  render/atomic_write.cpp
 )
 target_include_directories(macdec_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(macdec_experiments
-  PUBLIC macdec_engine nlohmann_json::nlohmann_json
+  PUBLIC macdec_models macdec_learning macdec_engine nlohmann_json::nlohmann_json
   PRIVATE macdec_warnings)
+
+if(MACDEC_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  find_package(Boost 1.74 REQUIRED COMPONENTS mpi serialization)
+  target_sources(macdec_experiments PRIVATE sweep/sweep_mpi.cpp)
+  target_link_libraries(macdec_experiments PUBLIC Boost::mpi Boost::serialization MPI::MPI_CXX)
+  target_compile_definitions(macdec_experiments PUBLIC MACDEC_WITH_MPI=1)
+endif()
 
 add_executable(macdec
   cli/main.cpp
   cli/commands.cpp
   cli/parse_options.cpp
   cli/cmd_demo.cpp
+  cli/cmd_simulate.cpp
+  cli/cmd_learn.cpp
+  cli/cmd_evaluate.cpp
+  cli/cmd_collect.cpp
+  cli/cmd_sweep.cpp
+  cli/cmd_render.cpp
 )
 target_include_directories(macdec PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(macdec PRIVATE macdec_experiments macdec_engine Boost::program_options nlohmann_json::nlohmann_json macdec_warnings)
+target_link_libraries(macdec PRIVATE macdec_models macdec_learning macdec_experiments macdec_engine Boost::program_options nlohmann_json::nlohmann_json macdec_warnings)

@@ -1,4 +1,18 @@
-# learning: Mealy finite-state controllers, PoEM, iSEM and off-policy evaluation.
-# Knows episodes and controllers, never robots.
-add_library(macdec_learning INTERFACE)
-target_link_libraries(macdec_learning INTERFACE macdec_engine)
+# learning: Mealy finite-state controllers, datasets of episodes, PoEM, iSEM and off-policy
+# evaluation. Knows episodes, observation and macro-action counts and controllers; never robots.
+add_library(macdec_learning STATIC
+  controller.cpp
+  controller_io.cpp
+  controller_executor.cpp
+  dataset.cpp
+  epoch_view.cpp
+  learning_data.cpp
+  e_step.cpp
+  poem.cpp
+  off_policy.cpp
+  isem.cpp
+)
+target_include_directories(macdec_learning PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(macdec_learning
+  PUBLIC macdec_engine Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE macdec_warnings)

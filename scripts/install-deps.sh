@@ -10,6 +10,7 @@ packages=(
   nlohmann-json3-dev
   catch2
   gnuplot-nox
+  openmpi-bin libopenmpi-dev libboost-mpi-dev libboost-serialization-dev
 )
 
 missing=()

@@ -5,6 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 jobs=$(nproc 2>/dev/null || echo 2)
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DMACDEC_WITH_MPI=ON >/dev/null
 cmake --build build -j "$jobs" --target macdec
-./build/experiments/macdec demo "$@"
+# The main job: the quick sweep (a small Figure 2(b)-(d)) into build/results/quick, resumed
+# if it was interrupted; compare with the committed results/quick.
+./build/experiments/macdec sweep configs/quick.json --output-dir build/results/quick "$@"

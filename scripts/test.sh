@@ -9,9 +9,10 @@ build_dir=build
 extra=()
 if [ "${1:-}" = "--sanitize" ]; then
   build_dir=build-sanitize
-  extra=(-DMACDEC_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMACDEC_BUILD_BENCHMARKS=OFF)
+  # Open MPI's own allocations would show up as leaks: the MPI path is tested in the plain build.
+  extra=(-DMACDEC_SANITIZE=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMACDEC_BUILD_BENCHMARKS=OFF -DMACDEC_WITH_MPI=OFF)
 else
-  extra=(-DCMAKE_BUILD_TYPE=Release)
+  extra=(-DCMAKE_BUILD_TYPE=Release -DMACDEC_WITH_MPI=ON)
 fi
 jobs=$(nproc 2>/dev/null || echo 2)
 cmake -S . -B "$build_dir" "${extra[@]}" >/dev/null

@@ -42,9 +42,28 @@ std::string quote(const std::string& s) {
 
 }  // namespace
 
-FigureFiles draw_figure(const std::vector<SummaryRow>& rows, const std::vector<ReferenceRow>& references,
-                        SweepAxis x, const std::string& metric, const std::string& title, const std::string& dir,
+std::vector<SummaryRow> figure_rows(const std::vector<SummaryRow>& rows, const FigureSpec& spec) {
+  std::vector<SummaryRow> out;
+  for (const auto& r : rows) {
+    const auto& g = r.group;
+    if (spec.rho && g.rho != *spec.rho) continue;
+    if (spec.K && g.K != *spec.K) continue;
+    if (spec.Q && g.Q != *spec.Q) continue;
+    if (spec.M && g.algorithm == Algorithm::isem && g.M != *spec.M) continue;
+    out.push_back(r);
+  }
+  return out;
+}
+
+FigureFiles draw_figure(const std::vector<SummaryRow>& all_rows, const std::vector<ReferenceRow>& all_references,
+                        const FigureSpec& spec, const std::string& metric, const std::string& dir,
                         const std::string& stem) {
+  const SweepAxis x = spec.x;
+  const std::string& title = spec.title;
+  const std::vector<SummaryRow> rows = figure_rows(all_rows, spec);
+  std::vector<ReferenceRow> references;
+  for (const auto& ref : all_references)
+    if (ref.policy == "expert" || !spec.rho || ref.rho == *spec.rho) references.push_back(ref);
   // Which dimensions other than x vary: they name the series.
   std::set<double> rhos;
   std::set<int> Ks, Ms, Qs;
@@ -109,9 +128,16 @@ FigureFiles draw_figure(const std::vector<SummaryRow>& rows, const std::vector<R
     gp << "set xrange [" << lo << ":" << hi << "]\n";
   }
   std::vector<std::string> plots;
-  for (std::size_t i = 0; i < names.size(); ++i)
-    plots.push_back("'" + stem + ".dat' index " + std::to_string(i) + " using 1:2:3 with yerrorlines lw 2 title " +
-                    quote(names[i]));
+  // Series are shifted a little along x so that their error bars do not hide each other.
+  const bool log_x = x == SweepAxis::K || x == SweepAxis::M;
+  const double span = xmax > xmin ? xmax - xmin : 1.0;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const double shift = (static_cast<double>(i) - 0.5 * static_cast<double>(names.size() - 1)) * 0.015;
+    std::ostringstream using_x;
+    using_x << std::setprecision(6) << (log_x ? "($1*" + std::to_string(1.0 + shift) + ")" : "($1+" + std::to_string(shift * span) + ")");
+    plots.push_back("'" + stem + ".dat' index " + std::to_string(i) + " using " + using_x.str() +
+                    ":2:3 with yerrorlines lw 2 title " + quote(names[i]));
+  }
   for (const auto& [name, value] : flat)
     plots.push_back(std::to_string(value) + " with lines dt 2 lw 2 title " + quote(name));
   if (metric == "test_value" || metric == "onpolicy_value" || metric == "victims_saved" || metric == "victims_lost") {

@@ -13,10 +13,14 @@ struct FigureFiles {
   std::string data, script, png, svg;
 };
 
-// Writes <dir>/<stem>.dat and .gp, and runs gnuplot to make .png and .svg. Throws if gnuplot
-// fails. `metric` is a summary metric name (e.g. "test_value").
+// The rows a figure shows (its filters applied).
+std::vector<SummaryRow> figure_rows(const std::vector<SummaryRow>& rows, const FigureSpec& spec);
+
+// Writes <dir>/<stem>.dat and .gp, and runs gnuplot to make .png and .svg, for the rows that
+// match the figure's filters. Throws if gnuplot fails. `metric` is a summary metric name
+// (e.g. "test_value").
 FigureFiles draw_figure(const std::vector<SummaryRow>& rows, const std::vector<ReferenceRow>& references,
-                        SweepAxis x, const std::string& metric, const std::string& title, const std::string& dir,
+                        const FigureSpec& spec, const std::string& metric, const std::string& dir,
                         const std::string& stem);
 
 }  // namespace experiments

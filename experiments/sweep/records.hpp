@@ -54,6 +54,8 @@ class RecordStore {
   bool contains(const CellKey& key) const { return records_.count(key) != 0; }
   // Appends one line and flushes it to disk before returning. Thread-safe through the caller.
   void append(const CellRecord& record);
+  // Adds a record in memory only (for merging); the file is written by rewrite_sorted().
+  void insert(const CellRecord& record) { records_[record.key] = record; }
   const std::map<CellKey, CellRecord>& records() const { return records_; }
   // Rewrites the file in canonical (sorted) order, atomically.
   void rewrite_sorted() const;

@@ -57,22 +57,6 @@ bool significantly_positive(const Statistic& d) {
 
 }  // namespace
 
-Statistic summarize(const std::vector<double>& values) {
-  Statistic s;
-  s.n = static_cast<int>(values.size());
-  if (s.n == 0) return s;
-  double sum = 0.0;
-  for (double v : values) sum += v;
-  s.mean = sum / s.n;
-  if (s.n > 1) {
-    double ss = 0.0;
-    for (double v : values) ss += (v - s.mean) * (v - s.mean);
-    s.sd = std::sqrt(ss / (s.n - 1));
-    s.se = s.sd / std::sqrt(static_cast<double>(s.n));
-  }
-  return s;
-}
-
 bool operator<(const GroupKey& a, const GroupKey& b) {
   return std::tie(a.rho, a.K, a.Q, a.M, a.algorithm) < std::tie(b.rho, b.K, b.Q, b.M, b.algorithm);
 }

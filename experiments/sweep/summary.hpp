@@ -8,17 +8,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "experiments/statistics.hpp"
 #include "experiments/sweep/records.hpp"
 
 namespace experiments {
-
-struct Statistic {
-  double mean = 0.0;
-  double sd = 0.0;  // sample standard deviation (n - 1); 0 when n = 1
-  double se = 0.0;  // sd / sqrt(n)
-  int n = 0;
-};
-Statistic summarize(const std::vector<double>& values);
 
 // A cell of the grid without its repetition.
 struct GroupKey {

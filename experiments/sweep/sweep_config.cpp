@@ -44,7 +44,7 @@ SweepConfig parse_sweep_config(const nlohmann::json& json, const std::string& fi
   c.source = json;
   const JsonFields top(json, file, "");
   top.only({"name", "description", "scenario", "output_dir", "grid", "algorithms", "repetitions", "seed", "poem",
-            "isem", "evaluation", "figure"});
+            "isem", "evaluation", "figures"});
   c.name = top.string("name");
   for (char ch : c.name)
     if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_'))
@@ -97,18 +97,41 @@ SweepConfig parse_sweep_config(const nlohmann::json& json, const std::string& fi
     c.evaluation.reference_episodes =
         static_cast<int>(e.integer_or("reference_episodes", c.evaluation.reference_episodes, 1, 10'000'000));
   }
-  if (top.has("figure")) {
-    const JsonFields f = top.object("figure");
-    f.only({"x", "title"});
-    const std::string x = f.choice("x", {"K", "M", "Q", "rho"});
-    c.figure.x = x == "K" ? SweepAxis::K : x == "M" ? SweepAxis::M : x == "Q" ? SweepAxis::Q : SweepAxis::rho;
-    c.figure.title = f.string_or("title", c.name);
-  } else {
-    c.figure.title = c.name;
-  }
   const bool has_isem = std::find(c.algorithms.begin(), c.algorithms.end(), Algorithm::isem) != c.algorithms.end();
-  if (c.figure.x == SweepAxis::M && !has_isem)
-    top.fail("figure.x", "\"M\" needs \"isem\" among the algorithms (PoEM has no slots)");
+  if (top.has("figures")) {
+    const auto& list = json.at("figures");
+    if (!list.is_array() || list.empty()) top.fail("figures", "expected a non-empty list of figure objects");
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const JsonFields f(list[i], file, "figures[" + std::to_string(i) + "]");
+      f.only({"name", "x", "title", "where"});
+      FigureSpec spec;
+      spec.name = f.string("name");
+      for (char ch : spec.name)
+        if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_'))
+          f.fail("name", "expected letters, digits, '-' or '_' only (it names files)");
+      if (!names.insert(spec.name).second) f.fail("name", "expected a name not used by another figure");
+      const std::string x = f.choice("x", {"K", "M", "Q", "rho"});
+      spec.x = x == "K" ? SweepAxis::K : x == "M" ? SweepAxis::M : x == "Q" ? SweepAxis::Q : SweepAxis::rho;
+      spec.title = f.string_or("title", c.name + " " + spec.name);
+      if (spec.x == SweepAxis::M && !has_isem) f.fail("x", "\"M\" needs \"isem\" among the algorithms (PoEM has no slots)");
+      if (f.has("where")) {
+        const JsonFields w = f.object("where");
+        w.only({"rho", "K", "M", "Q"});
+        auto in_grid = [&](const char* key, double v, const auto& values) {
+          if (std::find(values.begin(), values.end(), v) == values.end())
+            w.fail(key, "expected a value of grid." + std::string(key));
+        };
+        if (w.has("rho")) in_grid("rho", *(spec.rho = w.number("rho", 0.0, 1.0)), c.grid.rho);
+        if (w.has("K")) in_grid("K", *(spec.K = static_cast<int>(w.integer("K", 1, 1'000'000))), c.grid.K);
+        if (w.has("M")) in_grid("M", *(spec.M = static_cast<int>(w.integer("M", 1, 1024))), c.grid.M);
+        if (w.has("Q")) in_grid("Q", *(spec.Q = static_cast<int>(w.integer("Q", 1, 64))), c.grid.Q);
+      }
+      c.figures.push_back(spec);
+    }
+  } else {
+    c.figures.push_back({"K", SweepAxis::K, c.name, {}, {}, {}, {}});
+  }
   return c;
 }
 

@@ -3,6 +3,7 @@
 // settings of learning and evaluation. Parsed and validated in one place; nothing else reads
 // the JSON.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,9 +43,14 @@ struct EvaluationSettings {
   int reference_episodes = 1000;  // on-policy runs of the expert and behaviour policies
 };
 
-struct FigureSettings {
+// One figure: a metric against grid dimension x, over the rows that match the filters
+// (an unset filter keeps every value; the M filter does not apply to PoEM, whose M is 1).
+struct FigureSpec {
+  std::string name;  // file stem suffix: fig_<metric>_<name>
   SweepAxis x = SweepAxis::K;
   std::string title;
+  std::optional<double> rho;
+  std::optional<int> K, M, Q;
 };
 
 struct SweepConfig {
@@ -60,7 +66,7 @@ struct SweepConfig {
   PoemSettings poem;
   IsemSettings isem;
   EvaluationSettings evaluation;
-  FigureSettings figure;
+  std::vector<FigureSpec> figures;  // default: one figure against K
   nlohmann::json source;  // the exact JSON read, stored beside the results
 
   int eval_episodes(int K) const;

@@ -112,8 +112,13 @@ TEST_CASE("bad sweep configs are refused with the key named", "[sweep_config]") 
   {
     auto j = minimal();
     j["algorithms"] = {"poem"};
-    j["figure"] = {{"x", "M"}};
-    CHECK_THAT(error_of(j), Catch::Contains("figure.x"));
+    j["figures"] = json::parse(R"([{"name": "m", "x": "M"}])");
+    CHECK_THAT(error_of(j), Catch::Contains("figures[0].x"));
+  }
+  {
+    auto j = minimal();
+    j["figures"] = json::parse(R"([{"name": "k", "x": "K", "where": {"Q": 3}}])");
+    CHECK_THAT(error_of(j), Catch::Contains("figures[0].where.Q: expected a value of grid.Q"));
   }
   CHECK_THROWS_WITH(experiments::load_sweep_config("/nonexistent/sweep.json"),
                     Catch::Contains("/nonexistent/sweep.json: cannot open file"));

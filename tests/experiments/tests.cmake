@@ -1,3 +1,8 @@
 macdec_add_tests(experiments_tests
-  SOURCES experiments/test_sweep_config.cpp experiments/test_records_summary.cpp
+  SOURCES experiments/test_sweep_config.cpp experiments/test_records_summary.cpp experiments/test_sweep.cpp experiments/test_collection.cpp experiments/test_render.cpp
   LIBS macdec_experiments)
+if(MACDEC_WITH_MPI)
+  target_sources(experiments_tests PRIVATE experiments/test_sweep_mpi.cpp)
+  target_compile_definitions(experiments_tests PRIVATE MACDEC_BINARY="$<TARGET_FILE:macdec>")
+  add_dependencies(experiments_tests macdec)
+endif()

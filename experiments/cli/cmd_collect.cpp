@@ -1,0 +1,58 @@
+// `macdec collect`: K episodes of a scenario under the behaviour (or another built-in) policy,
+// written as a dataset (JSON Lines, learning/DATASET_FORMAT.md). The file is identical byte
+// for byte whatever the thread count, and appears only when complete.
+#include <iostream>
+
+#include "engine/thread_pool.hpp"
+#include "experiments/cli/command.hpp"
+#include "experiments/data_collection.hpp"
+#include "experiments/progress.hpp"
+#include "learning/dataset.hpp"
+
+namespace experiments::cli {
+
+int run_collect(const std::vector<std::string>& args) {
+  namespace po = boost::program_options;
+  po::options_description options("collect options");
+  options.add_options()("scenario", po::value<std::string>()->default_value("configs/scenarios/sar.json"),
+                        "scenario JSON")("policy", po::value<std::string>()->default_value("behaviour"),
+                                         "random | expert | behaviour")(
+      "rho", po::value<double>()->default_value(0.85), "expert share of the behaviour policy, in [0, 1]")(
+      "episodes,K", po::value<std::size_t>()->required(), "number of episodes K")(
+      "seed", po::value<std::uint64_t>()->default_value(1), "master seed")(
+      "first-episode", po::value<std::size_t>()->default_value(0), "index of the first episode")(
+      "threads", po::value<unsigned>()->default_value(engine::ThreadPool::hardware_threads()), "worker threads")(
+      "out,o", po::value<std::string>()->required(), "dataset file to write (.jsonl)");
+  po::variables_map vm;
+  if (!parse_options("collect", "--episodes K --out FILE [options]", args, options, vm)) return 0;
+
+  CollectionRequest request;
+  request.scenario_path = vm["scenario"].as<std::string>();
+  request.policy = vm["policy"].as<std::string>();
+  request.rho = vm["rho"].as<double>();
+  request.seed = vm["seed"].as<std::uint64_t>();
+  request.episodes = vm["episodes"].as<std::size_t>();
+  request.first_episode = vm["first-episode"].as<std::size_t>();
+  const unsigned threads = vm["threads"].as<unsigned>();
+  if (!(request.rho >= 0.0 && request.rho <= 1.0)) throw UsageError("--rho must be in [0, 1]");
+  if (request.episodes == 0) throw UsageError("--episodes must be at least 1");
+  if (threads == 0) throw UsageError("--threads must be at least 1");
+  if (request.policy != "random" && request.policy != "expert" && request.policy != "behaviour")
+    throw UsageError("--policy must be random, expert or behaviour");
+
+  engine::ThreadPool pool(threads);
+  learning::Dataset data;
+  {
+    Progress progress("collect", request.episodes, std::cerr);
+    data = collect_dataset(request, pool, [&](std::size_t done) { progress.update(done); });
+  }
+  const std::string out = vm["out"].as<std::string>();
+  learning::save_dataset(data, out);
+  std::size_t decisions = 0;
+  for (const auto& e : data.episodes) decisions += e.decisions.size();
+  std::cout << "wrote " << out << ": " << data.episodes.size() << " episodes, " << decisions
+            << " decisions, scenario " << data.header.scenario_name << " (" << data.header.scenario_hash << ")\n";
+  return 0;
+}
+
+}  // namespace experiments::cli

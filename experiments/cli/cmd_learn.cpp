@@ -1,0 +1,173 @@
+// `macdec learn`: PoEM or iSEM on a training dataset (and an evaluation dataset for iSEM's
+// selection), writing the joint controller and a JSON log of the run.
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "engine/thread_pool.hpp"
+#include "experiments/cli/command.hpp"
+#include "learning/controller_io.hpp"
+#include "learning/dataset.hpp"
+#include "learning/isem.hpp"
+#include "learning/learning_data.hpp"
+
+namespace experiments::cli {
+
+namespace {
+
+namespace po = boost::program_options;
+using nlohmann::json;
+
+json value_json(const learning::OffPolicyValue& v) {
+  return {{"value", v.value}, {"log_abs_value", v.log_abs_value}, {"sign", v.sign},
+          {"ess", v.effective_sample_size}, {"contribution_ess", v.contribution_ess}, {"episodes", v.episodes}};
+}
+
+learning::Dataset load_part(const std::string& file, const std::optional<std::string>& hash, long long episodes,
+                            const char* option) {
+  learning::Dataset d = learning::load_dataset(file, hash);
+  if (episodes >= 0) {
+    if (static_cast<std::size_t>(episodes) > d.episodes.size())
+      throw UsageError(std::string(option) + " " + std::to_string(episodes) + " exceeds the " +
+                       std::to_string(d.episodes.size()) + " episodes of " + file);
+    d = learning::slice(d, 0, static_cast<std::size_t>(episodes));
+  }
+  return d;
+}
+
+void write_json(const std::string& file, const json& doc) {
+  const std::string tmp = file + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw std::runtime_error(tmp + ": cannot open for writing");
+    out << doc.dump(2) << "\n";
+    if (!out) throw std::runtime_error(tmp + ": write failed");
+  }
+  std::filesystem::rename(tmp, file);
+}
+
+}  // namespace
+
+int run_learn(const std::vector<std::string>& args) {
+  po::options_description options("learn options");
+  options.add_options()
+      ("algo", po::value<std::string>()->default_value("isem"), "poem | isem (PoEM = iSEM with M = 1)")
+      ("train", po::value<std::string>()->required(), "training dataset (JSON Lines)")
+      ("eval", po::value<std::string>(), "evaluation dataset for iSEM's selection (default: the training data)")
+      ("train-episodes", po::value<long long>()->default_value(-1), "use only the first N training episodes")
+      ("eval-episodes", po::value<long long>()->default_value(-1), "use only the first N evaluation episodes")
+      ("hash", po::value<std::string>(), "expected scenario hash of the datasets")
+      ("Q", po::value<int>()->default_value(1), "controller nodes per agent, |Q_n|")
+      ("M", po::value<int>(), "iSEM slots (default 4; PoEM: 1)")
+      ("epsilon", po::value<double>()->default_value(0.05), "iSEM: resample slots this much worse than the best")
+      ("tmax", po::value<int>()->default_value(10), "iSEM: maximum iterations T_max")
+      ("tol", po::value<double>()->default_value(1e-6), "PoEM: relative gain that stops it")
+      ("max-iter", po::value<int>()->default_value(300), "PoEM: maximum EM iterations")
+      ("chunks", po::value<int>()->default_value(8), "E-step episode partition (results depend on it, not on threads)")
+      ("seed", po::value<std::uint64_t>()->default_value(1), "master seed of the Dirichlet(1) samples")
+      ("threads", po::value<unsigned>()->default_value(0), "worker threads (0 = all hardware threads)")
+      ("out", po::value<std::string>()->required(), "controller file to write (JSON)")
+      ("log", po::value<std::string>(), "run log to write (JSON; default <out>.log.json)");
+  po::variables_map vm;
+  if (!parse_options("learn", "--train FILE [--eval FILE] --out FILE [options]", args, options, vm)) return 0;
+
+  const std::string algo = vm["algo"].as<std::string>();
+  if (algo != "poem" && algo != "isem") throw UsageError("--algo must be poem or isem, not '" + algo + "'");
+  learning::IsemConfig config;
+  config.slots = vm.count("M") ? vm["M"].as<int>() : (algo == "poem" ? 1 : 4);
+  if (algo == "poem" && config.slots != 1) throw UsageError("--algo poem runs one slot: drop --M or use --M 1");
+  config.epsilon = vm["epsilon"].as<double>();
+  config.max_iterations = vm["tmax"].as<int>();
+  config.seed = vm["seed"].as<std::uint64_t>();
+  config.poem.tolerance = vm["tol"].as<double>();
+  config.poem.max_iterations = vm["max-iter"].as<int>();
+  config.poem.e_step_chunks = vm["chunks"].as<int>();
+  const int nodes = vm["Q"].as<int>();
+  if (nodes < 1 || nodes > 1000) throw UsageError("--Q must be in [1, 1000]");
+  try {
+    learning::validate(config);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  unsigned threads = vm["threads"].as<unsigned>();
+  if (threads == 0) threads = engine::ThreadPool::hardware_threads();
+  const std::optional<std::string> hash =
+      vm.count("hash") ? std::optional<std::string>(vm["hash"].as<std::string>()) : std::nullopt;
+  const std::string out_file = vm["out"].as<std::string>();
+  const std::string log_file = vm.count("log") ? vm["log"].as<std::string>() : out_file + ".log.json";
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string train_file = vm["train"].as<std::string>();
+  const learning::Dataset train = load_part(train_file, hash, vm["train-episodes"].as<long long>(), "--train-episodes");
+  const std::string eval_file = vm.count("eval") ? vm["eval"].as<std::string>() : train_file;
+  const learning::Dataset eval = vm.count("eval")
+                                     ? load_part(eval_file, hash, vm["eval-episodes"].as<long long>(), "--eval-episodes")
+                                     : train;
+  if (eval.header.scenario_hash != train.header.scenario_hash || !(eval.header.agents == train.header.agents) ||
+      eval.header.gamma != train.header.gamma)
+    throw std::runtime_error(eval_file + " and " + train_file + " come from different scenarios, agents or gamma");
+  if (train.episodes.empty()) throw std::runtime_error(train_file + ": no training episodes");
+  const learning::LearningData train_data = learning::prepare(train);
+  const learning::LearningData eval_data = learning::prepare(eval);
+  const auto t1 = std::chrono::steady_clock::now();
+
+  engine::ThreadPool pool(threads);
+  const std::vector<int> node_counts{nodes};
+  const learning::IsemResult result = learning::run_isem(train_data, eval_data, node_counts, config, pool);
+  const auto t2 = std::chrono::steady_clock::now();
+
+  learning::JointController best = result.best;
+  best.scenario_hash = train.header.scenario_hash;
+  for (const auto& a : train.header.agents) best.agent_types.push_back(a.type);
+  learning::save_controller(best, out_file);
+
+  json iterations = json::array();
+  for (const auto& it : result.iterations) {
+    json runs = json::array(), slot_values = json::array();
+    for (const auto& v : it.slot_values) slot_values.push_back(v.value);
+    for (const auto& run : it.runs)
+      runs.push_back({{"slot", run.slot},
+                      {"poem_iterations", run.poem.iterations},
+                      {"poem_converged", run.poem.converged},
+                      {"log_objective", run.poem.log_objective},
+                      {"eval", value_json(run.value)}});
+    iterations.push_back({{"iteration", it.iteration},
+                          {"best_slot", it.best_slot},
+                          {"best_value", it.best_value.value},
+                          {"slot_values", std::move(slot_values)},
+                          {"runs", std::move(runs)}});
+  }
+  const json log = {
+      {"command", "learn"},
+      {"program_version", MACDEC_VERSION},
+      {"algo", algo},
+      {"Q", nodes},
+      {"M", config.slots},
+      {"epsilon", config.epsilon},
+      {"tmax", config.max_iterations},
+      {"seed", config.seed},
+      {"threads", threads},
+      {"poem", {{"tolerance", config.poem.tolerance}, {"max_iterations", config.poem.max_iterations},
+                {"e_step_chunks", config.poem.e_step_chunks}}},
+      {"train", {{"file", train_file}, {"episodes", train.episodes.size()}, {"scenario_hash", train.header.scenario_hash},
+                 {"rho", train.header.rho}, {"r_min", train_data.r_min}}},
+      {"eval", {{"file", eval_file}, {"episodes", eval.episodes.size()}}},
+      {"iterations", std::move(iterations)},
+      {"converged", result.converged},
+      {"best", {{"slot", result.best_slot}, {"eval", value_json(result.best_value)}}},
+      {"controller", out_file},
+      {"time_seconds", {{"load", std::chrono::duration<double>(t1 - t0).count()},
+                        {"learn", std::chrono::duration<double>(t2 - t1).count()}}},
+  };
+  write_json(log_file, log);
+  std::cout << algo << ": best slot " << result.best_slot << ", V(D_eval) = " << result.best_value.value << " (ESS "
+            << result.best_value.effective_sample_size << "), " << result.iterations.size() << " iterations, "
+            << std::chrono::duration<double>(t2 - t1).count() << " s; wrote " << out_file << " and " << log_file << "\n";
+  return 0;
+}
+
+}  // namespace experiments::cli

@@ -1,0 +1,52 @@
+#include "experiments/controller_policy.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace experiments {
+
+ControllerPolicy::ControllerPolicy(std::shared_ptr<const learning::JointController> controller)
+    : controller_(std::move(controller)) {
+  if (!controller_) throw std::invalid_argument("ControllerPolicy: no controller");
+}
+
+void ControllerPolicy::begin_episode(const models::EpisodeInfo& info) {
+  const auto& agents = controller_->agents;
+  if (agents.size() != info.robots.size())
+    throw std::invalid_argument("controller has " + std::to_string(agents.size()) + " agents but the scenario has " +
+                                std::to_string(info.robots.size()) + " robots");
+  for (std::size_t n = 0; n < agents.size(); ++n) {
+    const auto& r = info.robots[n];
+    if (agents[n].observations() != r.observation_count || agents[n].actions() != r.macro_action_count)
+      throw std::invalid_argument("controller of agent " + std::to_string(n) + " has " +
+                                  std::to_string(agents[n].observations()) + " observations and " +
+                                  std::to_string(agents[n].actions()) + " macro-actions, robot " + std::to_string(n) +
+                                  " (" + std::string(r.type_name) + ") has " + std::to_string(r.observation_count) +
+                                  " and " + std::to_string(r.macro_action_count));
+  }
+  executors_.clear();
+  streams_.clear();
+  // Streams first: executors keep a pointer to theirs, so the vector must not reallocate later.
+  streams_.reserve(agents.size());
+  for (std::size_t n = 0; n < agents.size(); ++n) streams_.push_back(models::policy_stream(info, static_cast<int>(n)));
+  executors_.reserve(agents.size());
+  for (std::size_t n = 0; n < agents.size(); ++n) {
+    executors_.emplace_back(agents[n]);
+    executors_.back().reset(streams_[n]);
+  }
+  started_.assign(agents.size(), false);
+}
+
+models::PolicyChoice ControllerPolicy::decide(const models::DecisionContext& context) {
+  const auto n = static_cast<std::size_t>(context.robot);
+  const bool first = !started_[n];
+  started_[n] = true;
+  const auto choice = executors_[n].act(context.observation, context.valid, first);
+  return {choice.action, choice.probability};
+}
+
+models::PolicyFactory controller_policy_factory(std::shared_ptr<const learning::JointController> controller) {
+  return [controller] { return std::make_unique<ControllerPolicy>(controller); };
+}
+
+}  // namespace experiments

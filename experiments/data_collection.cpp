@@ -1,0 +1,62 @@
+#include "experiments/data_collection.hpp"
+
+#include <cstdio>
+
+#include "experiments/episode_runner.hpp"
+#include "experiments/json_fields.hpp"
+#include "models/policies/builtin_policies.hpp"
+#include "models/simulator.hpp"
+
+namespace experiments {
+
+std::string scenario_hash(const std::string& scenario_path) {
+  const std::string canonical = read_json_file(scenario_path).dump();
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : canonical) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+learning::Dataset collect_dataset(const CollectionRequest& request, engine::ThreadPool& pool,
+                                  const std::function<void(std::size_t)>& progress) {
+  const models::Scenario scenario = models::load_scenario(request.scenario_path);
+  return collect_dataset(scenario, scenario_hash(request.scenario_path), request, pool, progress);
+}
+
+learning::Dataset collect_dataset(const models::Scenario& scenario, const std::string& hash,
+                                  const CollectionRequest& request, engine::ThreadPool& pool,
+                                  const std::function<void(std::size_t)>& progress) {
+  return collect_dataset(scenario, hash, models::builtin_policy_factory(request.policy, scenario, request.rho), request,
+                         pool, progress);
+}
+
+learning::Dataset collect_dataset(const models::Scenario& scenario, const std::string& hash,
+                                  const models::PolicyFactory& factory, const CollectionRequest& request,
+                                  engine::ThreadPool& pool, const std::function<void(std::size_t)>& progress) {
+  learning::Dataset data;
+  auto& h = data.header;
+  h.scenario_name = scenario.name;
+  h.scenario_hash = hash;
+  h.behaviour_policy = request.policy;
+  h.rho = request.policy == "behaviour" ? request.rho : request.policy == "expert" ? 1.0 : request.policy == "random" ? 0.0 : request.rho;
+  h.seed = request.seed;
+  h.episode_count = request.episodes;
+  h.program_version = MACDEC_VERSION;
+  {
+    const models::Simulator probe(scenario);
+    h.gamma = probe.discount();
+    for (int r = 0; r < probe.robot_count(); ++r)
+      h.agents.push_back({probe.type_name(r), probe.observation_count(), probe.macro_action_count(r)});
+  }
+  data.episodes.resize(request.episodes);
+  run_episodes(
+      scenario, factory, request.seed, request.first_episode, request.episodes, pool,
+      [&](std::size_t i, models::EpisodeResult& result) { data.episodes[i] = std::move(result.log); }, progress);
+  return data;
+}
+
+}  // namespace experiments

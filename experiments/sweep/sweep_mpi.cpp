@@ -1,0 +1,136 @@
+#include "experiments/sweep/sweep_mpi.hpp"
+
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+#include <optional>
+#include <string>
+
+#include <boost/mpi.hpp>
+#include <boost/serialization/string.hpp>
+
+#include "experiments/json_fields.hpp"
+#include "experiments/progress.hpp"
+
+namespace experiments {
+
+namespace mpi = boost::mpi;
+
+namespace {
+
+// Worker -> rank 0: "ready", with the record of the cell just finished (empty at first).
+constexpr int kTagReady = 1;
+// Rank 0 -> worker: the index of a cell to run, or -1 to stop.
+constexpr int kTagWork = 2;
+// Rank 0 -> all, after validation: "" to go on, or the error that stopped the sweep.
+constexpr int kTagStart = 3;
+
+}  // namespace
+
+bool launched_under_mpi() {
+  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"})
+    if (const char* v = std::getenv(var); v && std::atoi(v) > 1) return true;
+  return false;
+}
+
+namespace {
+SweepOutcome run_ranks(const SweepConfig& config, const SweepOptions& options, mpi::communicator& world);
+}  // namespace
+
+SweepOutcome run_sweep_mpi(const SweepConfig& config, const SweepOptions& options, int& rank) {
+  static std::optional<mpi::environment> environment;
+  if (!environment) environment.emplace();
+  mpi::communicator world;
+  rank = world.rank();
+  if (world.size() == 1) return run_sweep(config, options);
+  try {
+    return run_ranks(config, options, world);
+  } catch (const ConfigError&) {
+    throw;  // every rank saw the same validation error and stops by itself
+  } catch (const std::exception& e) {
+    // Any other failure on one rank would leave the others waiting: stop the whole job. The
+    // records written so far stay, and the next run resumes from them.
+    std::cerr << "macdec sweep (MPI rank " << rank << "): error: " << e.what() << "\n";
+    world.abort(1);
+  }
+  return {};
+}
+
+namespace {
+
+SweepOutcome run_ranks(const SweepConfig& config, const SweepOptions& options, mpi::communicator& world) {
+  const int rank = world.rank();
+  if (options.shard) throw std::invalid_argument("--shard does not combine with MPI: every rank would run the same shard");
+
+  const auto started = std::chrono::steady_clock::now();
+  const auto cells = enumerate_cells(config);
+  SweepOutcome outcome;
+  outcome.total = cells.size();
+
+  if (rank != 0) {
+    // Wait until rank 0 has validated the config and claimed the folder.
+    std::string error;
+    mpi::broadcast(world, error, 0);
+    if (!error.empty()) throw ConfigError(error);
+    SweepContext context(config, options.threads);
+    world.send(0, kTagReady, std::string());
+    for (;;) {
+      long long index = -1;
+      world.recv(0, kTagWork, index);
+      if (index < 0) break;
+      const CellRecord record = context.run(cells[static_cast<std::size_t>(index)]);
+      world.send(0, kTagReady, to_json(record).dump());
+      ++outcome.run;
+    }
+    return outcome;
+  }
+
+  std::optional<SweepContext> context;
+  std::string error;
+  try {
+    context.emplace(config, options.threads);
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+  mpi::broadcast(world, error, 0);
+  if (!error.empty()) throw ConfigError(error);
+
+  RecordStore store(records_file(config, std::nullopt));
+  store.load();
+  std::vector<long long> pending;
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    if (!store.contains(cells[i])) pending.push_back(static_cast<long long>(i));
+  outcome.already_done = cells.size() - pending.size();
+
+  std::ostringstream sink;
+  std::ostream& log = options.log ? *options.log : sink;
+  Progress progress(config.name + " cells (" + std::to_string(world.size() - 1) + " MPI workers)", cells.size(), log,
+                    options.log ? options.terminal : 0);
+  progress.update(outcome.already_done);
+  std::size_t next = 0;
+  int active = world.size() - 1;
+  while (active > 0) {
+    std::string payload;
+    const mpi::status status = world.recv(mpi::any_source, kTagReady, payload);
+    if (!payload.empty()) {
+      store.append(record_from_json(nlohmann::json::parse(payload)));
+      ++outcome.run;
+      progress.add();
+    }
+    const bool stop = options.stop_after && outcome.run >= options.stop_after;
+    long long work = -1;
+    if (!stop && next < pending.size()) work = pending[next++];
+    world.send(status.source(), kTagWork, work);
+    if (work < 0) --active;
+  }
+  progress.finish();
+  outcome.complete = store.records().size() >= cells.size();
+  if (outcome.complete)
+    context->finish(store, options.figures,
+                    std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(), outcome.run);
+  return outcome;
+}
+
+}  // namespace
+
+}  // namespace experiments

@@ -1,0 +1,451 @@
+#include "experiments/sweep/sweep_runner.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "engine/random_stream.hpp"
+#include "engine/thread_pool.hpp"
+#include "experiments/controller_policy.hpp"
+#include "experiments/data_collection.hpp"
+#include "experiments/json_fields.hpp"
+#include "experiments/on_policy.hpp"
+#include "experiments/progress.hpp"
+#include "experiments/sweep/figures.hpp"
+#include "experiments/sweep/records.hpp"
+#include "experiments/sweep/summary.hpp"
+#include "learning/isem.hpp"
+#include "learning/learning_data.hpp"
+#include "learning/off_policy.hpp"
+#include "models/policies/builtin_policies.hpp"
+
+namespace experiments {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Streams of a repetition, by purpose; the same for every cell of the repetition, so PoEM and
+// iSEM (and every K, M, Q) of a repetition see the same data and the same first sample.
+enum class SeedPurpose : std::uint64_t { train = 1, eval = 2, test = 3, onpolicy = 4, learning = 5, reference = 6 };
+
+std::uint64_t seed_for(const SweepConfig& c, int repetition, SeedPurpose purpose) {
+  const std::uint64_t path[] = {static_cast<std::uint64_t>(repetition), static_cast<std::uint64_t>(purpose)};
+  return engine::derive_seed(c.seed, path);
+}
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+// The datasets of one (rho, repetition): D_train and D_eval are collected at the largest size
+// any cell needs and sliced (episode k is the same whatever the size), D_test once. Cached on
+// disk by their parameters, so a resumed sweep reuses them.
+struct RepetitionData {
+  learning::Dataset train, eval;
+  learning::LearningData test;
+  double collect_seconds = 0.0;
+};
+
+class DataCache {
+ public:
+  DataCache(const SweepConfig& config, const models::Scenario& scenario, std::string hash, engine::ThreadPool& pool)
+      : config_(config), scenario_(scenario), hash_(std::move(hash)), pool_(pool),
+        dir_(fs::path(config.output_dir) / "cache") {}
+
+  // Thread-safe; the first caller for a key collects, the others wait for it.
+  std::shared_ptr<const RepetitionData> get(double rho, int repetition) {
+    std::shared_ptr<Slot> slot;
+    {
+      std::lock_guard lock(mutex_);
+      auto& s = slots_[{rho, repetition}];
+      if (!s) s = std::make_shared<Slot>();
+      slot = s;
+    }
+    std::call_once(slot->once, [&] { slot->data = build(rho, repetition); });
+    return slot->data;
+  }
+
+ private:
+  struct Slot {
+    std::once_flag once;
+    std::shared_ptr<const RepetitionData> data;
+  };
+
+  learning::Dataset dataset(const char* purpose, double rho, std::uint64_t seed, std::size_t episodes,
+                            double& seconds) {
+    std::ostringstream name;
+    name << purpose << "_" << hash_ << "_rho" << rho << "_seed" << seed << "_n" << episodes << ".jsonl";
+    const fs::path path = dir_ / name.str();
+    if (fs::exists(path)) return learning::load_dataset(path, hash_);
+    const auto t0 = Clock::now();
+    CollectionRequest request;
+    request.policy = "behaviour";
+    request.rho = rho;
+    request.seed = seed;
+    request.episodes = episodes;
+    learning::Dataset data = collect_dataset(scenario_, hash_, request, pool_);
+    seconds += seconds_since(t0);
+    fs::create_directories(dir_);
+    // Written under a name of this process's own and renamed, so that shards and MPI ranks
+    // that collect the same dataset at the same time never write into each other's file.
+    const fs::path part = path.string() + "." + std::to_string(::getpid()) + ".part";
+    learning::save_dataset(data, part);
+    fs::rename(part, path);
+    return data;
+  }
+
+  std::shared_ptr<const RepetitionData> build(double rho, int repetition) {
+    auto out = std::make_shared<RepetitionData>();
+    int max_k = 0;
+    for (int k : config_.grid.K) max_k = std::max(max_k, k);
+    out->train = dataset("train", rho, seed_for(config_, repetition, SeedPurpose::train), static_cast<std::size_t>(max_k),
+                         out->collect_seconds);
+    out->eval = dataset("eval", rho, seed_for(config_, repetition, SeedPurpose::eval),
+                        static_cast<std::size_t>(config_.eval_episodes(max_k)), out->collect_seconds);
+    const auto test = dataset("test", rho, seed_for(config_, repetition, SeedPurpose::test),
+                              static_cast<std::size_t>(config_.evaluation.test_episodes), out->collect_seconds);
+    out->test = learning::prepare(test);
+    return out;
+  }
+
+  const SweepConfig& config_;
+  const models::Scenario& scenario_;
+  std::string hash_;
+  engine::ThreadPool& pool_;
+  fs::path dir_;
+  std::mutex mutex_;
+  std::map<std::pair<double, int>, std::shared_ptr<Slot>> slots_;
+};
+
+namespace {
+
+CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models::Scenario& scenario, DataCache& cache,
+                    engine::ThreadPool& pool) {
+  CellRecord record;
+  record.key = key;
+  auto& m = record.metrics;
+  const auto data = cache.get(key.rho, key.repetition);
+  m.collect_seconds = data->collect_seconds;  // shared by the cells of the repetition
+
+  const auto t_learn = Clock::now();
+  const auto train = learning::prepare(learning::slice(data->train, 0, static_cast<std::size_t>(key.K)));
+  const auto eval = learning::prepare(learning::slice(data->eval, 0, static_cast<std::size_t>(config.eval_episodes(key.K))));
+  learning::IsemConfig isem;
+  isem.slots = key.algorithm == Algorithm::poem ? 1 : key.M;  // PoEM is iSEM with M = 1
+  isem.epsilon = config.isem.epsilon;
+  isem.max_iterations = config.isem.t_max;
+  isem.seed = seed_for(config, key.repetition, SeedPurpose::learning);
+  isem.poem.tolerance = config.poem.tolerance;
+  isem.poem.max_iterations = config.poem.max_iterations;
+  const int nodes[] = {key.Q};
+  const learning::IsemResult result = learning::run_isem(train, eval, nodes, isem, pool);
+  m.learn_seconds = seconds_since(t_learn);
+
+  for (const auto& it : result.iterations) {
+    for (const auto& run : it.runs) {
+      m.poem_iterations += run.poem.iterations;
+      ++m.poem_runs;
+    }
+    m.best_eval_per_iteration.push_back(it.best_value.value);
+  }
+  m.isem_iterations = static_cast<int>(result.iterations.size());
+  m.isem_restarts = m.poem_runs - isem.slots;
+  m.eval_value = result.best_value.value;
+
+  const auto t_eval = Clock::now();
+  const auto test = learning::evaluate_off_policy(data->test, result.best);
+  m.test_value = test.value;
+  m.test_ess = test.effective_sample_size;
+  const auto controller = std::make_shared<const learning::JointController>(result.best);
+  const auto on = evaluate_on_policy(scenario, controller_policy_factory(controller),
+                                     seed_for(config, key.repetition, SeedPurpose::onpolicy),
+                                     static_cast<std::size_t>(config.evaluation.onpolicy_episodes), pool);
+  m.onpolicy_value = on.discounted_return.mean;
+  m.onpolicy_se = on.discounted_return.se;
+  m.victims_saved = on.saved.mean;
+  m.victims_lost = on.lost.mean;
+  m.evaluate_seconds = seconds_since(t_eval);
+  return record;
+}
+
+nlohmann::json stat_to_json(const Statistic& s) { return {{"mean", s.mean}, {"sd", s.sd}, {"se", s.se}, {"n", s.n}}; }
+Statistic stat_from_json(const nlohmann::json& j) {
+  return {j.at("mean").get<double>(), j.at("sd").get<double>(), j.at("se").get<double>(), j.at("n").get<int>()};
+}
+
+// The expert's and the behaviour policies' on-policy values, computed once per sweep.
+std::vector<ReferenceRow> reference_rows(const SweepConfig& config, const models::Scenario& scenario,
+                                         engine::ThreadPool& pool) {
+  const fs::path path = fs::path(config.output_dir) / "references.json";
+  std::vector<ReferenceRow> rows;
+  if (fs::exists(path)) {
+    for (const auto& j : read_json_file(path.string()))
+      rows.push_back({j.at("policy").get<std::string>(), j.at("rho").get<double>(), stat_from_json(j.at("onpolicy_value")),
+                      stat_from_json(j.at("victims_saved")), stat_from_json(j.at("victims_lost"))});
+    return rows;
+  }
+  const std::uint64_t seed = seed_for(config, 0, SeedPurpose::reference);
+  const auto episodes = static_cast<std::size_t>(config.evaluation.reference_episodes);
+  auto row = [&](const std::string& policy, double rho) {
+    const auto r = evaluate_on_policy(scenario, models::builtin_policy_factory(policy, scenario, rho), seed, episodes, pool);
+    return ReferenceRow{policy, rho, r.discounted_return, r.saved, r.lost};
+  };
+  rows.push_back(row("expert", 1.0));
+  for (double rho : config.grid.rho) rows.push_back(row("behaviour", rho));
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& r : rows)
+    out.push_back({{"policy", r.policy},
+                   {"rho", r.rho},
+                   {"onpolicy_value", stat_to_json(r.onpolicy_value)},
+                   {"victims_saved", stat_to_json(r.victims_saved)},
+                   {"victims_lost", stat_to_json(r.victims_lost)}});
+  write_file_atomically(path.string(), out.dump(2) + "\n");
+  return rows;
+}
+
+// Refuses a folder that holds another config; records the config and program version.
+void claim_output_folder(const SweepConfig& config) {
+  const fs::path dir(config.output_dir);
+  const fs::path stored = dir / "config.json";
+  if (fs::exists(stored)) {
+    const auto previous = read_json_file(stored.string());
+    if (previous != config.source)
+      throw ConfigError(config.file + ": the output folder " + config.output_dir +
+                        " holds the results of a different config (" + stored.string() +
+                        "); use another output_dir or remove the folder");
+  } else {
+    fs::create_directories(dir);
+    write_file_atomically(stored.string(), config.source.dump(2) + "\n");
+  }
+  write_file_atomically((dir / "version.json").string(),
+                        nlohmann::json{{"program", "macdec"}, {"version", MACDEC_VERSION}}.dump(2) + "\n");
+}
+
+std::string report_markdown(const SweepConfig& config, const std::vector<ReferenceRow>& refs,
+                            const std::vector<ClaimResult>& claims) {
+  std::ostringstream out;
+  out << "# " << config.name << "\n\n" << (config.description.empty() ? "" : config.description + "\n\n");
+  out << "Produced by macdec " << MACDEC_VERSION << " from `config.json`. Settings: repetitions "
+      << config.repetitions << ", seed " << config.seed << ", PoEM tolerance " << config.poem.tolerance
+      << " / max " << config.poem.max_iterations << " iterations, iSEM epsilon " << config.isem.epsilon << ", T_max "
+      << config.isem.t_max << ", |D_eval| = max(" << config.evaluation.eval_min << ", " << config.evaluation.eval_fraction
+      << " K), |D_test| = " << config.evaluation.test_episodes << ", on-policy episodes "
+      << config.evaluation.onpolicy_episodes << ".\n\n";
+  for (const auto& spec : config.figures)
+    out << "![" << spec.title << "](fig_test_value_" << spec.name << ".png)\n![" << spec.title
+        << " (on-policy)](fig_onpolicy_value_" << spec.name << ".png)\n\n";
+  out << "## Reference policies (on-policy, " << config.evaluation.reference_episodes << " episodes)\n\n";
+  out << "| policy | rho | discounted return | victims saved | victims lost |\n|---|---|---|---|---|\n";
+  for (const auto& r : refs)
+    out << "| " << r.policy << " | " << r.rho << " | " << r.onpolicy_value.mean << " +- " << r.onpolicy_value.se << " | "
+        << r.victims_saved.mean << " | " << r.victims_lost.mean << " |\n";
+  out << "\n## Claims\n\n" << claims_markdown(claims);
+  return out.str();
+}
+
+// Where the time went: per-cell timings summed over the records (cells run concurrently, so
+// the sums exceed the wall time), and the wall time of the run that completed the sweep.
+nlohmann::json timings_json(const RecordStore& store, double wall_seconds, std::size_t cells_run, unsigned threads) {
+  double collect = 0.0, learn = 0.0, evaluate = 0.0;
+  for (const auto& [key, r] : store.records()) {
+    learn += r.metrics.learn_seconds;
+    evaluate += r.metrics.evaluate_seconds;
+  }
+  // Collection is shared by the cells of a (rho, repetition): count it once per pair.
+  std::map<std::pair<double, int>, double> per_data;
+  for (const auto& [key, r] : store.records())
+    per_data[{key.rho, key.repetition}] = std::max(per_data[{key.rho, key.repetition}], r.metrics.collect_seconds);
+  for (const auto& [k, v] : per_data) collect += v;
+  return {{"note", "seconds; per-cell sums over all records (cells run concurrently), wall time of the last run"},
+          {"collect_seconds", collect},
+          {"learn_seconds", learn},
+          {"evaluate_seconds", evaluate},
+          {"last_run_wall_seconds", wall_seconds},
+          {"last_run_cells", cells_run},
+          {"last_run_threads", threads}};
+}
+
+void write_outputs(const SweepConfig& config, const RecordStore& store, const std::vector<ReferenceRow>& refs,
+                   bool figures, const nlohmann::json& timings) {
+  const std::string dir = config.output_dir;
+  write_file_atomically(dir + "/timings.json", timings.dump(2) + "\n");
+  store.rewrite_sorted();
+  const auto rows = summarize_records(store.records());
+  write_file_atomically(dir + "/summary.csv", summary_csv(rows, refs));
+  write_file_atomically(dir + "/summary.json", summary_json(rows, refs).dump(2) + "\n");
+  const auto claims = evaluate_claims(store.records(), refs);
+  write_file_atomically(dir + "/claims.json", claims_json(claims).dump(2) + "\n");
+  write_file_atomically(dir + "/claims.md", claims_markdown(claims));
+  if (figures)
+    for (const auto& spec : config.figures) {
+      draw_figure(rows, refs, spec, "test_value", dir, "fig_test_value_" + spec.name);
+      FigureSpec on = spec;
+      on.title += " (on-policy)";
+      draw_figure(rows, refs, on, "onpolicy_value", dir, "fig_onpolicy_value_" + spec.name);
+    }
+  std::ostringstream time;
+  time << "## Where the time went\n\nSummed over cells (they run concurrently): collection "
+       << timings.at("collect_seconds").get<double>() << " s, learning " << timings.at("learn_seconds").get<double>()
+       << " s, evaluation " << timings.at("evaluate_seconds").get<double>() << " s. Wall time of the run that completed "
+       << "the sweep: " << timings.at("last_run_wall_seconds").get<double>() << " s for "
+       << timings.at("last_run_cells").get<std::size_t>() << " cells on " << timings.at("last_run_threads").get<unsigned>()
+       << " threads.\n";
+  write_file_atomically(dir + "/report.md", report_markdown(config, refs, claims) + time.str());
+}
+
+}  // namespace
+
+std::vector<std::string> sweep_output_files(const SweepConfig& config) {
+  std::vector<std::string> files{"config.json", "version.json", "records.jsonl", "references.json", "summary.csv",
+                                 "summary.json", "claims.json", "claims.md", "report.md", "timings.json"};
+  for (const auto& spec : config.figures)
+    for (const char* metric : {"test_value", "onpolicy_value"})
+      for (const char* ext : {".png", ".svg", ".gp", ".dat"})
+        files.push_back(std::string("fig_") + metric + "_" + spec.name + ext);
+  return files;
+}
+
+SweepContext::SweepContext(const SweepConfig& config, unsigned threads)
+    : config_(config),
+      scenario_(models::load_scenario(config.scenario)),
+      hash_(scenario_hash(config.scenario)),
+      pool_(std::max(1u, threads)),
+      cache_(std::make_unique<DataCache>(config_, scenario_, hash_, pool_)) {
+  // Everything that can be refused is checked before anything is written.
+  claim_output_folder(config_);
+}
+
+SweepContext::~SweepContext() = default;
+
+CellRecord SweepContext::run(const CellKey& key) { return run_cell(config_, key, scenario_, *cache_, pool_); }
+
+std::vector<ReferenceRow> SweepContext::references() { return reference_rows(config_, scenario_, pool_); }
+
+void SweepContext::finish(const RecordStore& store, bool figures, double wall_seconds, std::size_t cells_run) {
+  const auto refs = references();
+  write_outputs(config_, store, refs, figures, timings_json(store, wall_seconds, cells_run, pool_.size()));
+}
+
+std::string records_file(const SweepConfig& config, const std::optional<Shard>& shard) {
+  const fs::path dir(config.output_dir);
+  if (!shard) return (dir / "records.jsonl").string();
+  return (dir / ("records.shard-" + std::to_string(shard->index) + "-of-" + std::to_string(shard->count) + ".jsonl"))
+      .string();
+}
+
+std::vector<CellKey> shard_cells(const std::vector<CellKey>& cells, const std::optional<Shard>& shard) {
+  if (!shard) return cells;
+  std::vector<CellKey> mine;
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    if (i % static_cast<std::size_t>(shard->count) == static_cast<std::size_t>(shard->index)) mine.push_back(cells[i]);
+  return mine;
+}
+
+SweepOutcome run_sweep(const SweepConfig& config, const SweepOptions& options) {
+  const auto started = Clock::now();
+  if (options.shard && !(options.shard->count >= 1 && options.shard->index >= 0 && options.shard->index < options.shard->count))
+    throw std::invalid_argument("shard " + std::to_string(options.shard->index) + "/" +
+                                std::to_string(options.shard->count) + ": expected 0 <= I < N");
+  SweepContext context(config, options.threads);
+
+  RecordStore store(records_file(config, options.shard));
+  store.load();
+  const auto cells = shard_cells(enumerate_cells(config), options.shard);
+  std::vector<CellKey> pending;
+  for (const auto& c : cells)
+    if (!store.contains(c)) pending.push_back(c);
+  SweepOutcome outcome;
+  outcome.total = cells.size();
+  outcome.already_done = cells.size() - pending.size();
+
+  std::ostringstream sink;
+  std::ostream& log = options.log ? *options.log : sink;
+  std::mutex store_mutex;
+  std::atomic<std::size_t> written{0};
+  std::atomic<bool> stop{false};
+  {
+    Progress progress(config.name + " cells", cells.size(), log, options.log ? options.terminal : 0);
+    progress.update(outcome.already_done);
+    context.pool().parallel_for(pending.size(), [&](std::size_t i) {
+      if (stop.load()) return;
+      const CellRecord record = context.run(pending[i]);
+      std::lock_guard lock(store_mutex);
+      store.append(record);
+      const std::size_t n = written.fetch_add(1) + 1;
+      if (options.stop_after && n >= options.stop_after) stop = true;
+      progress.add();
+    });
+  }
+  outcome.run = written.load();
+  const bool all_in = store.records().size() >= cells.size();
+  // A shard writes only its records; `merge_sweep` writes the outputs.
+  outcome.complete = all_in && !options.shard;
+  if (outcome.complete) context.finish(store, options.figures, seconds_since(started), outcome.run);
+  return outcome;
+}
+
+SweepOutcome merge_sweep(const SweepConfig& config, const SweepOptions& options) {
+  const auto started = Clock::now();
+  const fs::path dir(config.output_dir);
+  // The shard files present, and the shard count they agree on.
+  int count = 0;
+  std::vector<int> present;
+  if (fs::exists(dir))
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      int i = 0, n = 0;
+      char tail[8] = {0};
+      if (std::sscanf(name.c_str(), "records.shard-%d-of-%d.jsonl%7s", &i, &n, tail) == 2 && tail[0] == 0) {
+        if (count != 0 && n != count)
+          throw std::runtime_error(config.output_dir + ": shard files of different counts (" + std::to_string(count) +
+                                   " and " + std::to_string(n) + ")");
+        count = n;
+        present.push_back(i);
+      }
+    }
+  if (count == 0) throw std::runtime_error(config.output_dir + ": no shard record files (records.shard-I-of-N.jsonl) to merge");
+  std::sort(present.begin(), present.end());
+  for (int i = 0; i < count; ++i)
+    if (!std::binary_search(present.begin(), present.end(), i))
+      throw std::runtime_error(config.output_dir + ": shard " + std::to_string(i) + "/" + std::to_string(count) +
+                               " is missing (" + records_file(config, Shard{i, count}) + ")");
+
+  SweepContext context(config, options.threads);
+  const auto cells = enumerate_cells(config);
+  RecordStore merged(records_file(config, std::nullopt));
+  for (int i = 0; i < count; ++i) {
+    RecordStore shard(records_file(config, Shard{i, count}));
+    shard.load();
+    std::size_t missing = 0;
+    for (const auto& c : shard_cells(cells, Shard{i, count})) {
+      const auto it = shard.records().find(c);
+      if (it == shard.records().end()) {
+        ++missing;
+        continue;
+      }
+      merged.insert(it->second);
+    }
+    if (missing)
+      throw std::runtime_error(shard.path() + ": shard " + std::to_string(i) + "/" + std::to_string(count) + " lacks " +
+                               std::to_string(missing) + " of its records; rerun it with --shard " + std::to_string(i) +
+                               "/" + std::to_string(count));
+  }
+  SweepOutcome outcome;
+  outcome.total = cells.size();
+  outcome.already_done = merged.records().size();
+  outcome.complete = true;
+  context.finish(merged, options.figures, seconds_since(started), 0);
+  return outcome;
+}
+
+}  // namespace experiments

@@ -1,0 +1,87 @@
+#pragma once
+// Runs a sweep: for every (cell, repetition) not yet recorded, generates or reuses its
+// datasets, learns with PoEM or iSEM, evaluates off-policy on D_test and on-policy in the
+// simulator, and appends its record; when every record is in, writes the summary tables, the
+// claims and the figures. Cells and iSEM slots share one thread pool; the records do not
+// depend on its size (apart from timings).
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "engine/thread_pool.hpp"
+#include "experiments/sweep/records.hpp"
+#include "experiments/sweep/summary.hpp"
+#include "experiments/sweep/sweep_config.hpp"
+#include "models/scenario.hpp"
+
+namespace experiments {
+
+// One of N deterministic parts of a sweep (for job arrays): the cells whose index in
+// enumerate_cells() is I modulo N, recorded in records.shard-I-of-N.jsonl.
+struct Shard {
+  int index = 0;
+  int count = 1;
+};
+
+struct SweepOptions {
+  unsigned threads = 1;
+  std::optional<Shard> shard;
+  // Stop starting new cells once this many new records have been written (0: no limit);
+  // the cells in flight still finish. For tests of resumption.
+  std::size_t stop_after = 0;
+  bool figures = true;  // draw the figures with gnuplot
+  std::ostream* log = nullptr;  // progress and notes (nullptr: silent)
+  int terminal = -1;            // progress display: -1 auto, 0 plain lines, 1 bar
+};
+
+struct SweepOutcome {
+  std::size_t total = 0;           // (cell, repetition) pairs of the config
+  std::size_t already_done = 0;    // found in the records at the start
+  std::size_t run = 0;             // recorded by this call
+  bool complete = false;           // every record is in and the outputs are written
+};
+
+// Throws ConfigError when the output folder holds a different config, std::runtime_error on
+// other failures (nothing half-written is left behind). With options.shard, runs only that
+// shard's cells and writes only its record file.
+SweepOutcome run_sweep(const SweepConfig& config, const SweepOptions& options);
+
+// Combines the shard record files of a sharded sweep into records.jsonl and writes the
+// outputs. A missing shard, or a shard that lacks some of its records, is an error.
+SweepOutcome merge_sweep(const SweepConfig& config, const SweepOptions& options);
+
+std::string records_file(const SweepConfig& config, const std::optional<Shard>& shard);
+std::vector<CellKey> shard_cells(const std::vector<CellKey>& cells, const std::optional<Shard>& shard);
+
+class DataCache;
+
+// What every way of running a sweep shares (single process, shards, MPI ranks): the loaded
+// scenario, the dataset cache and the thread pool. Constructing it validates the scenario and
+// claims the output folder (refusing one that holds another config).
+class SweepContext {
+ public:
+  SweepContext(const SweepConfig& config, unsigned threads);
+  ~SweepContext();
+  // Generates or reuses the cell's datasets, learns, evaluates; thread-safe.
+  CellRecord run(const CellKey& key);
+  std::vector<ReferenceRow> references();
+  // Writes records (sorted), summary, claims, figures, report and timings.
+  void finish(const RecordStore& store, bool figures, double wall_seconds, std::size_t cells_run);
+  engine::ThreadPool& pool() { return pool_; }
+  const SweepConfig& config() const { return config_; }
+
+ private:
+  const SweepConfig& config_;
+  models::Scenario scenario_;
+  std::string hash_;
+  engine::ThreadPool pool_;
+  std::unique_ptr<DataCache> cache_;
+};
+
+// The files a complete sweep writes in its output folder.
+std::vector<std::string> sweep_output_files(const SweepConfig& config);
+
+}  // namespace experiments

@@ -1,0 +1,105 @@
+#include <algorithm>
+#include "learning/controller_executor.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace learning {
+
+ControllerExecutor::ControllerExecutor(const Controller& controller)
+    : controller_(&controller),
+      belief_(static_cast<std::size_t>(controller.nodes())),
+      predicted_(static_cast<std::size_t>(controller.nodes())),
+      weights_(static_cast<std::size_t>(controller.actions())),
+      scratch_(static_cast<std::size_t>(controller.actions())),
+      mask_copy_(new bool[static_cast<std::size_t>(controller.actions())]) {}
+
+void ControllerExecutor::reset(engine::RandomStream& stream) {
+  stream_ = &stream;
+  const Controller& c = *controller_;
+  node_ = stream.categorical(std::span<const double>(c.mu.data(), static_cast<std::size_t>(c.nodes())));
+  for (int q = 0; q < c.nodes(); ++q) belief_[static_cast<std::size_t>(q)] = c.mu(q);
+}
+
+void ControllerExecutor::masked(const double* row, std::span<const bool> valid, std::vector<double>& out) const {
+  const int M = controller_->actions();
+  double total = 0.0;
+  int count = 0;
+  for (int m = 0; m < M; ++m) {
+    const bool ok = valid.empty() || valid[static_cast<std::size_t>(m)];
+    out[static_cast<std::size_t>(m)] = ok ? row[m] : 0.0;
+    total += out[static_cast<std::size_t>(m)];
+    count += ok ? 1 : 0;
+  }
+  if (total > 0.0) {
+    for (int m = 0; m < M; ++m) out[static_cast<std::size_t>(m)] /= total;
+  } else {
+    for (int m = 0; m < M; ++m) {
+      const bool ok = valid.empty() || valid[static_cast<std::size_t>(m)];
+      out[static_cast<std::size_t>(m)] = ok ? 1.0 / count : 0.0;
+    }
+  }
+}
+
+ControllerExecutor::Choice ControllerExecutor::act(int observation, const std::vector<bool>& valid, bool first) {
+  if (valid.size() > static_cast<std::size_t>(controller_->actions()))
+    throw std::invalid_argument("ControllerExecutor::act: mask has " + std::to_string(valid.size()) +
+                                " entries for " + std::to_string(controller_->actions()) + " macro-actions");
+  for (std::size_t m = 0; m < valid.size(); ++m) mask_copy_[m] = valid[m];
+  return act(observation, std::span<const bool>(mask_copy_.get(), valid.size()), first);
+}
+
+ControllerExecutor::Choice ControllerExecutor::act(int observation, std::span<const bool> valid, bool first) {
+  const Controller& c = *controller_;
+  const int Q = c.nodes(), M = c.actions();
+  if (stream_ == nullptr) throw std::invalid_argument("ControllerExecutor::act: reset() was not called");
+  if (observation < 0 || observation >= c.observations())
+    throw std::invalid_argument("ControllerExecutor::act: observation " + std::to_string(observation) +
+                                " outside [0, " + std::to_string(c.observations()) + ")");
+  if (!valid.empty() && valid.size() != static_cast<std::size_t>(M))
+    throw std::invalid_argument("ControllerExecutor::act: mask has " + std::to_string(valid.size()) +
+                                " entries for " + std::to_string(M) + " macro-actions");
+  bool any = valid.empty();
+  for (bool v : valid) any = any || v;
+  if (!any) throw std::invalid_argument("ControllerExecutor::act: no valid macro-action");
+
+  // Node draw and the predictive node distribution p(q_j | h_{j-1}, o_j).
+  if (first) {
+    for (int q = 0; q < Q; ++q) predicted_[static_cast<std::size_t>(q)] = c.mu(q);
+  } else {
+    const double* D = c.delta.data() + static_cast<std::ptrdiff_t>(observation) * Q * Q;
+    node_ = stream_->categorical(std::span<const double>(D + static_cast<std::ptrdiff_t>(node_) * Q,
+                                                         static_cast<std::size_t>(Q)));
+    for (int q2 = 0; q2 < Q; ++q2) predicted_[static_cast<std::size_t>(q2)] = 0.0;
+    for (int q = 0; q < Q; ++q)
+      for (int q2 = 0; q2 < Q; ++q2) predicted_[static_cast<std::size_t>(q2)] += belief_[static_cast<std::size_t>(q)] * D[q * Q + q2];
+  }
+  auto row_of = [&](int q) {
+    return first ? c.lambda0.row(q).data()
+                 : c.lambda.data() + (static_cast<std::ptrdiff_t>(observation) * Q + q) * M;
+  };
+  masked(row_of(node_), valid, weights_);
+  Choice choice;
+  choice.action = stream_->categorical(std::span<const double>(weights_.data(), weights_.size()));
+  choice.node_probability = weights_[static_cast<std::size_t>(choice.action)];
+
+  // Marginal over nodes, and the belief update for the next decision.
+  double total = 0.0;
+  for (int q = 0; q < Q; ++q) {
+    masked(row_of(q), valid, scratch_);
+    const double b = predicted_[static_cast<std::size_t>(q)] * scratch_[static_cast<std::size_t>(choice.action)];
+    belief_[static_cast<std::size_t>(q)] = b;
+    total += b;
+  }
+  // A sum of products that is 1 in exact arithmetic can round to just above 1.
+  choice.probability = std::min(total, 1.0);
+  if (total > 0.0) {
+    for (int q = 0; q < Q; ++q) belief_[static_cast<std::size_t>(q)] /= total;
+  } else {  // cannot happen with a valid controller; keep the executor usable
+    for (int q = 0; q < Q; ++q) belief_[static_cast<std::size_t>(q)] = q == node_ ? 1.0 : 0.0;
+    choice.probability = choice.node_probability;
+  }
+  return choice;
+}
+
+}  // namespace learning

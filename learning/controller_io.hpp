@@ -1,0 +1,31 @@
+#pragma once
+// Saving and loading joint controllers as JSON (format "macdec-controller", version 1):
+//   {"format": "macdec-controller", "version": 1, "scenario_hash": "...",
+//    "agents": [{"type": "...", "nodes": Q, "observations": O, "actions": M,
+//                "mu": [Q], "lambda0": [Q][M], "delta": [Q][O][Q], "lambda": [Q][O][M]}]}
+// indexed as in learning.md: delta[q][o][q'], lambda[q'][o][m]. Doubles round-trip exactly.
+// Loading checks every key, size and row, and rejects unknown keys.
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+#include "learning/controller.hpp"
+
+namespace learning {
+
+// A controller file that cannot be read or is not a valid controller; the message names the
+// file and the key path.
+class ControllerFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+std::string controller_to_json(const JointController& controller);
+// `source` names the text in error messages (a file name).
+JointController controller_from_json(const std::string& text, const std::string& source);
+
+// Writes to "<path>.tmp" and renames it when complete. Validates first.
+void save_controller(const JointController& controller, const std::filesystem::path& path);
+JointController load_controller(const std::filesystem::path& path);
+
+}  // namespace learning

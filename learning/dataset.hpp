@@ -1,0 +1,74 @@
+#pragma once
+// A dataset: the episodes of one data-collection run and the header that says where they came
+// from (learning/DATASET_FORMAT.md). Plain data; the file format (JSON Lines) lives in dataset.cpp.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "engine/episode.hpp"
+
+namespace learning {
+
+inline constexpr int kDatasetFormatVersion = 1;
+
+struct AgentSpec {
+  std::string type;      // agent type name, e.g. "uav"
+  int observations = 1;  // |O_n|
+  int actions = 1;       // |M_n|
+  friend bool operator==(const AgentSpec&, const AgentSpec&) = default;
+};
+
+struct DatasetHeader {
+  int format_version = kDatasetFormatVersion;
+  std::string scenario_name;
+  std::string scenario_hash;
+  std::string behaviour_policy;  // e.g. "expert-random mixture"
+  double rho = 0.0;              // expert share of the behaviour policy, in [0, 1]
+  std::uint64_t seed = 0;
+  std::size_t episode_count = 0;  // written as episodes.size(); checked on load
+  std::string program_version;
+  double gamma = 1.0;             // discount per unit of time, in (0, 1]
+  std::vector<AgentSpec> agents;
+  friend bool operator==(const DatasetHeader&, const DatasetHeader&) = default;
+};
+
+struct Dataset {
+  DatasetHeader header;
+  std::vector<engine::EpisodeLog> episodes;
+};
+
+// A dataset file that cannot be used: names the file and the line (1-based; 0 = the file as a
+// whole, e.g. it cannot be opened).
+class DatasetError : public std::runtime_error {
+ public:
+  DatasetError(const std::string& file, std::size_t line, const std::string& what);
+  const std::string& file() const { return file_; }
+  std::size_t line() const { return line_; }
+
+ private:
+  std::string file_;
+  std::size_t line_;
+};
+
+// Checks a header (sizes, ranges) and an episode against it; throws std::invalid_argument with
+// the reason. The rules are listed in DATASET_FORMAT.md.
+void validate_header(const DatasetHeader& header);
+void validate_episode(const DatasetHeader& header, const engine::EpisodeLog& episode);
+
+// Validates, writes "<path>.tmp", and renames it to `path` when complete. header.episode_count
+// is ignored: the file records episodes.size().
+void save_dataset(const Dataset& dataset, const std::filesystem::path& path);
+
+// Reads and validates the whole file; any problem throws DatasetError and nothing is returned.
+// With `expected_scenario_hash`, a header whose hash differs (or is empty) is rejected.
+Dataset load_dataset(const std::filesystem::path& path,
+                     const std::optional<std::string>& expected_scenario_hash = std::nullopt);
+
+// The episodes [begin, end) of `dataset` with the same header (episode_count updated).
+Dataset slice(const Dataset& dataset, std::size_t begin, std::size_t end);
+
+}  // namespace learning

@@ -1,0 +1,73 @@
+#pragma once
+// The PoEM E-step (learning.md, "PoEM"): scaled forward messages, one combined reward-weighted
+// backward message per agent and episode (O(J |Q|^2)), and the expected counts.
+//
+// Scaling. Every term w_{k,e} = rt_{k,e} prod_n L_n,k(j_n(e)) is computed in log space. The
+// result is reported against one global reference: counts and objective are exact up to the
+// factor exp(log_scale), log_scale = max over all terms. (Episodes are processed in a fixed
+// partition of chunks; a chunk accumulates against a provisional reference, the maximum term it
+// has seen, and is rescaled exactly into the global reference when the chunks are reduced in
+// order. So the result does not depend on the number of threads.) The backward pass carries
+// sum-normalized vectors and the exact total weight of the sub-episodes still open, so no
+// message can overflow or underflow whatever the episode length.
+#include <cstddef>
+#include <limits>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "engine/thread_pool.hpp"
+#include "learning/controller.hpp"
+#include "learning/learning_data.hpp"
+
+namespace learning {
+
+// Expected counts of one agent, relative to exp(ExpectedCounts::log_scale). delta and lambda
+// have rows only for the observations in LearningData::seen_observations[n]:
+// row s * |Q| + q holds observation seen_observations[n][s].
+struct AgentCounts {
+  Eigen::VectorXd mu;  // nodes
+  RowMatrix lambda0;   // nodes x actions
+  RowMatrix delta;     // (seen * nodes) x nodes
+  RowMatrix lambda;    // (seen * nodes) x actions
+};
+
+struct ExpectedCounts {
+  static constexpr double kNoTerms = -std::numeric_limits<double>::infinity();
+  double log_objective = kNoTerms;  // log sum_{k,e} rt_{k,e} prod_n L_n,k(j_n(e)); -inf when 0
+  double log_scale = kNoTerms;      // true counts = counts * exp(log_scale)
+  std::vector<AgentCounts> agents;
+};
+
+class EStep {
+ public:
+  // The episodes are split into min(chunks, max(1, K / min_chunk_episodes)) contiguous chunks; the
+  // result depends on that partition (rounding only), never on the number of threads.
+  EStep(const LearningData& data, std::span<const ControllerShape> shapes, int chunks = 8,
+        int min_chunk_episodes = 64);
+  std::size_t chunk_count() const { return chunks_.size(); }
+  ~EStep();
+  EStep(const EStep&) = delete;
+  EStep& operator=(const EStep&) = delete;
+
+  // The result stays valid until the next call. The controller must match the shapes.
+  const ExpectedCounts& run(const JointController& controller, engine::ThreadPool& pool);
+
+  // Floating-point operations of one E-step (the dominant terms, for benchmarks).
+  double flops() const;
+
+ private:
+  struct Chunk;
+  void run_chunk(Chunk& chunk, const JointController& controller) const;
+
+  const LearningData& data_;
+  std::vector<ControllerShape> shapes_;
+  std::vector<std::unique_ptr<Chunk>> chunks_;
+  std::vector<RowMatrix> delta_transposed_;  // per agent, block o holds delta(., o, .)^T
+  ExpectedCounts result_;
+};
+
+// Normalizes every row of the counts into `controller`; rows without counts keep their values.
+void m_step(const ExpectedCounts& counts, const LearningData& data, JointController& controller);
+
+}  // namespace learning

@@ -1,0 +1,61 @@
+#pragma once
+// iSEM, the paper's Algorithm 1 with learning.md's stopping rule. M slots; at iteration t
+// (1-based) every slot in I draws a controller with every row ~ Dirichlet(1) from the stream
+// isem_slot_stream(seed, i, t), runs PoEM on D_train and is scored v_i = V(D_eval; Theta_i).
+// Theta* = argmax_i v_i (lowest index on ties); J = {i : v* - v_i < epsilon}; I = the others.
+// Stops when I is empty or after T_max iterations. v* never decreases. Slots run concurrently on
+// the pool; the result is identical whatever the pool size. PoEM is iSEM with M = 1.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "engine/random_stream.hpp"
+#include "engine/thread_pool.hpp"
+#include "learning/controller.hpp"
+#include "learning/learning_data.hpp"
+#include "learning/off_policy.hpp"
+#include "learning/poem.hpp"
+
+namespace learning {
+
+struct IsemConfig {
+  int slots = 4;            // M
+  double epsilon = 0.05;    // in value units
+  int max_iterations = 10;  // T_max
+  std::uint64_t seed = 1;
+  PoemConfig poem;
+};
+
+struct IsemSlotRun {
+  int slot = 0;
+  PoemResult poem;       // poem.controller is left empty here (the slot's controller is in IsemResult)
+  OffPolicyValue value;  // V(D_eval; Theta_slot)
+};
+
+struct IsemIteration {
+  int iteration = 0;                        // 1-based
+  std::vector<IsemSlotRun> runs;            // the slots of I that were (re)sampled, by slot
+  std::vector<OffPolicyValue> slot_values;  // every slot's value after the iteration
+  int best_slot = 0;
+  OffPolicyValue best_value;
+};
+
+struct IsemResult {
+  JointController best;  // Theta*
+  OffPolicyValue best_value;
+  int best_slot = 0;
+  std::vector<IsemIteration> iterations;
+  bool converged = false;  // stopped because I was empty (not T_max)
+};
+
+void validate(const IsemConfig& config);
+
+// The stream of slot `slot` (0-based) at iteration `iteration` (1-based).
+engine::RandomStream isem_slot_stream(std::uint64_t seed, int slot, int iteration);
+
+// `nodes`: |Q_n|, one value for all agents or one per agent. Throws std::invalid_argument on a
+// bad config or mismatched data.
+IsemResult run_isem(const LearningData& train, const LearningData& eval, std::span<const int> nodes,
+                    const IsemConfig& config, engine::ThreadPool& pool);
+
+}  // namespace learning

@@ -1,0 +1,67 @@
+#pragma once
+// The UGV: a Dubins car driven by the motion library's UgvNavigator (shortest path around
+// walls, ORCA among ground robots and walls, deterministic deadlock escape from the robot's
+// own stream, Dubins tracking). Carries victims; senses victims and their health at a site.
+// Registered as model "ugv".
+#include <memory>
+#include <optional>
+
+#include "models/motion/dubins_car.hpp"
+#include "models/motion/path_planner.hpp"
+#include "models/motion/ugv_navigator.hpp"
+#include "models/robot_type.hpp"
+
+namespace models {
+
+struct UgvParams {
+  RobotTraits traits;
+  motion::UgvNavigatorParams navigator;
+  double speed_noise = 0.1;          // achievable speed scaled by U(1 - noise, 1) per control period
+  double planner_clearance = 0.35;   // path planning keeps the centre this far from walls
+  double planner_resolution = 0.1;
+};
+
+class UgvType final : public RobotType {
+ public:
+  UgvType(const std::string& name, const UgvParams& params, const TypeBuildContext& context);
+  const UgvParams& params() const { return params_; }
+  // nullptr in a world without walls (open space).
+  const motion::PathPlanner* planner() const { return planner_ ? &*planner_ : nullptr; }
+  bool reachable(const Vec2& from, const Vec2& to) const override;
+  std::unique_ptr<RobotBody> make_body() const override;
+
+ private:
+  UgvParams params_;
+  std::optional<motion::PathPlanner> planner_;
+};
+
+class UgvBody final : public RobotBody {
+ public:
+  explicit UgvBody(const UgvType& type);
+  using RobotBody::heading;
+  using RobotBody::position;
+  using RobotBody::velocity;
+  const engine::ContinuousSystem& system() const override { return car_; }
+  void reset(const Pose& start) override;
+  Vec2 position(std::span<const double> x) const override { return {x[0], x[1]}; }
+  double heading(std::span<const double> x) const override { return x[2]; }
+  Vec2 velocity(std::span<const double> x) const override { return car_.velocity(x[2]); }
+  void set_goal(const Vec2& goal) override { navigator_.set_goal(goal); }
+  void clear_goal() override { navigator_.clear_goal(); }
+  void prepare_control(const ControlInputs& in, engine::RandomStream& stream) override;
+  void apply_control() override;
+  // [speed, turn rate]
+  std::span<const double> held_input() const override { return input_; }
+  const motion::DubinsControl& control() const { return car_.control(); }
+  const motion::UgvNavigator& navigator() const { return navigator_; }
+  const UgvType& type() const { return *type_; }
+
+ private:
+  const UgvType* type_;
+  motion::DubinsCar car_;
+  motion::UgvNavigator navigator_;
+  motion::DubinsControl pending_;
+  double input_[2] = {0.0, 0.0};
+};
+
+}  // namespace models

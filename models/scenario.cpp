@@ -1,0 +1,256 @@
+#include "models/scenario.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "models/config_reader.hpp"
+#include "models/robot_registry.hpp"
+
+namespace models {
+
+namespace {
+
+using nlohmann::json;
+
+bool interiors_overlap(const Rect& a, const Rect& b) {
+  return a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
+}
+
+bool inside(const Rect& outer, const Rect& inner) {
+  return inner.x0 >= outer.x0 && inner.x1 <= outer.x1 && inner.y0 >= outer.y0 && inner.y1 <= outer.y1;
+}
+
+std::string rect_text(const Rect& r) {
+  std::string s;
+  s.append("[").append(format_number(r.x0)).append(", ").append(format_number(r.x1));
+  s.append(", ").append(format_number(r.y0)).append(", ").append(format_number(r.y1)).append("]");
+  return s;
+}
+
+// Centres of the world-grid cells strictly inside `site`.
+std::vector<Vec2> cell_centres(const Rect& world, double cell, const Rect& site) {
+  std::vector<Vec2> out;
+  const int nx = static_cast<int>(std::floor(world.width() / cell + 1e-9));
+  const int ny = static_cast<int>(std::floor(world.height() / cell + 1e-9));
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const Vec2 c{world.x0 + (i + 0.5) * cell, world.y0 + (j + 0.5) * cell};
+      if (site.contains_strictly(c)) out.push_back(c);
+    }
+  return out;
+}
+
+void read_world(ConfigObject& root, Scenario& s) {
+  ConfigObject world = root.object("world");
+  s.world = world.rect("bounds");
+  s.cell_size = world.number("cell_size", Interval::positive(std::min(s.world.width(), s.world.height())));
+  world.finish();
+}
+
+void read_sites(ConfigObject& root, Scenario& s) {
+  ConfigArray sites = root.array("sites", 2, 64);
+  for (std::size_t i = 0; i < sites.size(); ++i) {
+    ConfigObject o = sites.object(i);
+    Site site;
+    site.name = o.string("name");
+    site.rect = o.rect("rect");
+    site.capacity = o.integer("capacity", 0, 1000);
+    o.finish();
+    if (!inside(s.world, site.rect))
+      o.fail("rect", "a rectangle inside the world " + rect_text(s.world) + ", got " + rect_text(site.rect));
+    if (i == 0 && site.capacity != 0) o.fail("capacity", "0 for site 0 (the muster, which holds no victims)");
+    site.cells = cell_centres(s.world, s.cell_size, site.rect);
+    if (i > 0 && static_cast<int>(site.cells.size()) < site.capacity)
+      o.fail("capacity", "at most the " + std::to_string(site.cells.size()) +
+                             " grid cells strictly inside the site, got " + std::to_string(site.capacity));
+    for (std::size_t j = 0; j < s.sites.size(); ++j) {
+      if (s.sites[j].name == site.name) o.fail("name", "a name not used by another site, got \"" + site.name + "\"");
+      if (interiors_overlap(s.sites[j].rect, site.rect))
+        o.fail("rect", "a rectangle not overlapping site " + std::to_string(j) + " (" + s.sites[j].name + ")");
+    }
+    s.sites.push_back(std::move(site));
+  }
+}
+
+void read_walls(ConfigObject& root, Scenario& s) {
+  ConfigArray walls = root.array("walls", 0, 1000);
+  for (std::size_t i = 0; i < walls.size(); ++i) {
+    const Rect w = walls.rect(i);
+    if (!inside(s.world, w)) walls.fail(i, "a wall inside the world " + rect_text(s.world) + ", got " + rect_text(w));
+    for (std::size_t j = 0; j < s.sites.size(); ++j)
+      if (interiors_overlap(w, s.sites[j].rect))
+        walls.fail(i, "a wall not overlapping site " + std::to_string(j) + " (" + s.sites[j].name + "), got " +
+                          rect_text(w));
+    s.walls.push_back(w);
+  }
+}
+
+void read_victims(ConfigObject& root, Scenario& s) {
+  ConfigObject v = root.object("victims");
+  int total_capacity = 0;
+  for (const Site& site : s.sites) total_capacity += site.capacity;
+  s.victims.count = v.integer("count", 0, 100000);
+  if (s.victims.count > total_capacity)
+    v.fail("count", "at most the total capacity of the sites (" + std::to_string(total_capacity) + "), got " +
+                        std::to_string(s.victims.count));
+  s.victims.initial_health_min = v.number("initial_health_min", Interval{0.0, 1.0, true, false});
+  s.victims.initial_health_max = v.number("initial_health_max", Interval::closed(s.victims.initial_health_min, 1.0));
+  s.victims.decay_rate = v.number("decay_rate", Interval::positive(1e6));
+  s.victims.critical_health = v.number("critical_health", Interval::closed(0.0, 1.0));
+  v.finish();
+}
+
+void read_robot_types(ConfigObject& root, Scenario& s) {
+  ConfigObject types = root.object("robot_types");
+  const std::vector<std::string> names = types.keys();
+  if (names.empty()) types.fail_here("expected at least one robot type");
+  TypeBuildContext context{s.world, s.walls, s.site_count()};
+  for (const std::string& name : names) {
+    ConfigObject params = types.object(name);
+    const std::string model = params.string("model");
+    const RobotTypeFactory factory = RobotTypeRegistry::instance().find(model);
+    if (!factory) {
+      std::string known;
+      for (const std::string& m : RobotTypeRegistry::instance().models()) known += (known.empty() ? "" : ", ") + m;
+      params.fail("model", "a registered robot model (" + known + "), got \"" + model + "\"");
+    }
+    s.types.push_back(factory(name, params, context));
+  }
+}
+
+void read_robots(ConfigObject& root, Scenario& s) {
+  ConfigArray robots = root.array("robots", 1, 1000);
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    ConfigObject o = robots.object(i);
+    RobotSpec r;
+    const std::string type = o.string("type");
+    r.type = s.type_index(type);
+    if (r.type < 0) o.fail("type", "the name of an entry of robot_types, got \"" + type + "\"");
+    r.start.position = o.point("start");
+    r.start.heading = o.number("heading", Interval::closed(-2.0 * std::numbers::pi, 2.0 * std::numbers::pi));
+    o.finish();
+    const RobotTraits& t = s.types[static_cast<std::size_t>(r.type)]->traits();
+    if (!s.world.contains(r.start.position)) o.fail("start", "a point inside the world " + rect_text(s.world));
+    if (t.ground) {
+      if (!s.world.inflated(-t.radius).contains(r.start.position))
+        o.fail("start", "a point at least the robot radius from the world boundary");
+      for (const Rect& w : s.walls)
+        if (w.distance(r.start.position) < t.radius) o.fail("start", "a point at least the robot radius from every wall");
+      for (std::size_t j = 0; j < s.robots.size(); ++j) {
+        const RobotTraits& u = s.types[static_cast<std::size_t>(s.robots[j].type)]->traits();
+        if (u.ground && (s.robots[j].start.position - r.start.position).norm() < t.radius + u.radius)
+          o.fail("start", "a point not overlapping ground robot " + std::to_string(j));
+      }
+    }
+    s.robots.push_back(r);
+  }
+}
+
+void read_communication(ConfigObject& root, Scenario& s) {
+  ConfigObject c = root.object("communication");
+  s.communication.period = c.number("period", Interval::positive(1e6));
+  s.communication.success_probability = c.number("success_probability", Interval::closed(0.0, 1.0));
+  const std::string metric = c.string("distance");
+  if (metric != "chebyshev") c.fail("distance", "\"chebyshev\" (the only distance implemented), got \"" + metric + "\"");
+  const int n = static_cast<int>(s.types.size());
+  s.communication.type_count = n;
+  s.communication.ranges.assign(static_cast<std::size_t>(n * n), -1.0);
+  ConfigArray ranges = c.array("ranges", 0, 10000);
+  for (std::size_t i = 0; i < ranges.size(); ++i) {
+    ConfigObject r = ranges.object(i);
+    ConfigArray between = r.array("between", 2, 2);
+    const std::string a = between.string(0), b = between.string(1);
+    const int ta = s.type_index(a), tb = s.type_index(b);
+    if (ta < 0) between.fail(0, "a robot type name, got \"" + a + "\"");
+    if (tb < 0) between.fail(1, "a robot type name, got \"" + b + "\"");
+    const double range = r.number("range", Interval::non_negative(1e6));
+    r.finish();
+    double& slot = s.communication.ranges[static_cast<std::size_t>(ta * n + tb)];
+    if (slot >= 0.0) r.fail("between", "a pair of types not listed before");
+    slot = range;
+    s.communication.ranges[static_cast<std::size_t>(tb * n + ta)] = range;
+  }
+  c.finish();
+}
+
+void check_reachability(const Scenario& s, ConfigObject& root) {
+  for (std::size_t r = 0; r < s.robots.size(); ++r) {
+    const RobotType& type = *s.types[static_cast<std::size_t>(s.robots[r].type)];
+    for (std::size_t i = 0; i < s.sites.size(); ++i)
+      if (!type.reachable(s.robots[r].start.position, s.sites[i].rect.center()))
+        root.fail("sites[" + std::to_string(i) + "]",
+                  "a site reachable by every robot: the centre of site " + std::to_string(i) + " (" + s.sites[i].name +
+                      ") cannot be reached by robot " + std::to_string(r) + " (type " + type.name() +
+                      ") from its start around the walls");
+  }
+}
+
+}  // namespace
+
+int Scenario::type_index(const std::string& type_name) const {
+  for (std::size_t i = 0; i < types.size(); ++i)
+    if (types[i]->name() == type_name) return static_cast<int>(i);
+  return -1;
+}
+
+Scenario parse_scenario(const std::string& json_text, const std::string& source) {
+  auto file = std::make_shared<const std::string>(source);
+  json doc;
+  try {
+    doc = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    throw ScenarioError(source + ": not valid JSON: " + e.what());
+  }
+  ConfigObject root(doc, file, "");
+  Scenario s;
+  s.source = source;
+  s.name = root.string("name");
+  root.string("description");
+  read_world(root, s);
+  read_sites(root, s);
+  read_walls(root, s);
+  read_victims(root, s);
+  read_robot_types(root, s);
+  read_robots(root, s);
+  read_communication(root, s);
+  {
+    ConfigObject o = root.object("observation");
+    s.observation_noise = o.number("noise", Interval::closed(0.0, 1.0));
+    o.finish();
+  }
+  {
+    ConfigObject m = root.object("macro_actions");
+    s.macro_action_timeout = m.number("timeout", Interval::positive(1e9));
+    s.primitive_step = m.number("primitive_step", Interval::positive(1e6));
+    m.finish();
+  }
+  {
+    ConfigObject e = root.object("episode");
+    s.horizon = e.number("horizon", Interval::positive(1e9));
+    s.discount = e.number("discount", Interval{0.0, 1.0, true, false});
+    e.finish();
+  }
+  {
+    ConfigObject m = root.object("simulation");
+    s.simulation.guard_spacing = m.number("guard_spacing", Interval::positive(1e3));
+    s.simulation.time_tolerance = m.number("time_tolerance", Interval{1e-15, 1e-3, false, false});
+    m.finish();
+  }
+  root.finish();
+  check_reachability(s, root);
+  return s;
+}
+
+Scenario load_scenario(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ScenarioError(path + ": cannot open the scenario file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scenario(text.str(), path);
+}
+
+}  // namespace models

@@ -1,0 +1,151 @@
+#pragma once
+// The SAR simulator: one episode at a time on the engine's event queue, with the robots'
+// continuous states integrated between events (exact flows) and macro-action terminations
+// found as guard crossings. Discrete events at one instant run in (time, kind priority,
+// insertion) order. Control is synchronous: at a control tick every ticking robot's input is
+// computed from the old state, then all are applied.
+//
+// Sensing is sampled: a robot senses the site it is in at each of its control ticks and at
+// each of its decisions (so passing through a site for less than a control period may go
+// unnoticed); macro-action terminations are exact guard crossings.
+//
+// A Simulator holds the scenario by reference (it must outlive it) plus scratch state reused
+// from episode to episode; it is not shared between threads: give each thread its own
+// Simulator and each episode its own Policy. Episode k depends only on (scenario, seed, k,
+// policy), never on what ran before or on the thread count.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "engine/episode.hpp"
+#include "models/policy.hpp"
+#include "models/scenario.hpp"
+#include "models/victims.hpp"
+
+namespace models {
+
+// Discrete events worth recording (control and communication ticks themselves are not).
+enum class EventKind : std::uint8_t {
+  decision,          // robot, macro_action, observation, probability
+  macro_action_end,  // robot, macro_action, reason
+  site_entry,        // robot, site: entering the target site of its macro-action (a guard crossing)
+  pickup_start,      // robot, victim (within pick-up distance, stops)
+  pickup,            // robot, victim (picked up)
+  dropoff_start,     // robot, site = muster (inside the muster while holding, stops)
+  delivery,          // robot, victim, value = +1
+  critical,         // victim: its health falls below the critical level (not delivered yet)
+  death,             // victim, robot = carrier or -1, value = -1
+  communication,     // robot, other_robot, reason = 1 success / 0 failure (pairs in range only)
+  episode_end,       // reason: 0 no victim left, 1 horizon
+};
+
+enum class EndReason : std::uint8_t {
+  arrived,       // inside the target site
+  picked_up,
+  delivered,
+  no_victim,     // PickUp: no victim needing help left at the site
+  victim_died,   // GoToMuster: the carried victim died on the way
+  timeout,
+  episode_end,
+};
+
+const char* event_kind_name(EventKind k);
+const char* end_reason_name(EndReason r);
+
+struct EventRecord {
+  double time = 0.0;
+  EventKind kind = EventKind::decision;
+  int robot = -1;
+  int other_robot = -1;
+  int victim = -1;
+  int site = -1;
+  int macro_action = -1;
+  int observation = -1;
+  int reason = -1;
+  double probability = 0.0;
+  double value = 0.0;
+};
+
+struct EpisodeSummary {
+  int saved = 0;
+  int lost = 0;
+  int alive = 0;                    // still waiting or carried at the end
+  double discounted_return = 0.0;   // sum of gamma^t r
+  double undiscounted_return = 0.0;
+  double length = 0.0;              // s
+  std::vector<int> decisions;       // per robot
+  int communication_attempts = 0;   // pair exchanges tried in range
+  int communication_successes = 0;
+  int control_ticks = 0;
+  int guard_events = 0;
+};
+
+struct EpisodeResult {
+  engine::EpisodeLog log;
+  EpisodeSummary summary;
+  std::vector<EventRecord> events;  // filled when RunOptions::record_events
+};
+
+// One robot as an observer sees it.
+struct RobotSnapshot {
+  Pose pose;
+  std::span<const double> input;  // the held input (type-specific meaning)
+  int macro_action = -1;
+  int carrying = -1;               // victim index, -1 when empty (first carried victim)
+  const RobotBody* body = nullptr;
+};
+
+// Read-only hooks, e.g. a trace writer or a test's safety checker.
+class EpisodeObserver {
+ public:
+  virtual ~EpisodeObserver() = default;
+  virtual void begin(const Scenario&, std::uint64_t /*seed*/, std::uint64_t /*episode*/,
+                     std::span<const Victim> /*victims*/) {}
+  // After the states have been advanced to `time` (every event time; control_tick marks the
+  // control ticks, called after the new inputs are applied).
+  virtual void step(double /*time*/, bool /*control_tick*/, std::span<const RobotSnapshot> /*robots*/,
+                    std::span<const Victim> /*victims*/) {}
+  virtual void event(const EventRecord&) {}
+  virtual void end(const EpisodeSummary&) {}
+};
+
+struct RunOptions {
+  // Fixed-step reference: guards are sampled every `fixed_step` seconds (no bisection) and
+  // every event time is rounded up to that grid; for validating the event-driven run.
+  bool fixed_step = false;
+  double step = 1e-3;
+  bool record_events = false;
+  EpisodeObserver* observer = nullptr;
+};
+
+class Simulator {
+ public:
+  explicit Simulator(const Scenario& scenario);
+  ~Simulator();
+  Simulator(Simulator&&) noexcept;
+  Simulator& operator=(Simulator&&) noexcept;
+
+  const Scenario& scenario() const;
+  int robot_count() const;
+  int observation_count() const;            // the same for every robot: 18 s^2
+  int macro_action_count(int robot) const;  // UGV 7, UAV 6 (for s = 6)
+  const std::string& type_name(int robot) const;
+  int type_index(int robot) const;
+  double discount() const;                  // gamma per second
+  std::span<const RobotInfo> robots() const;
+  // The initiation mask of `robot`'s type for an observation index (what decide() gets).
+  void valid_macro_actions(int robot, int observation, std::span<bool> mask) const;
+
+  // Runs episode `episode` of master seed `seed` with `policy` (begin_episode is called).
+  EpisodeResult run(std::uint64_t seed, std::uint64_t episode, Policy& policy, const RunOptions& options = {});
+  // Same, reusing `out`'s storage.
+  void run(std::uint64_t seed, std::uint64_t episode, Policy& policy, const RunOptions& options, EpisodeResult& out);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace models

@@ -1,0 +1,222 @@
+// Learning throughput on synthetic, SAR-sized data (4 agents, 200 observations, 7 macro-actions).
+// Prints ratios measured in one run, since absolute times on shared machines are noisy.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "learning/e_step.hpp"
+#include "learning/forward.hpp"
+#include "learning/isem.hpp"
+#include "learning/poem.hpp"
+#include "tests/learning/synthetic.hpp"
+
+using namespace learning;
+using learning::testing::SyntheticSpec;
+using learning::testing::synthetic_dataset;
+
+namespace {
+
+template <class F>
+double seconds(F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+template <class F>
+double best_of(int runs, F&& f) {
+  double best = 1e300;
+  for (int i = 0; i < runs; ++i) best = std::min(best, seconds(f));
+  return best;
+}
+
+SyntheticSpec sar_like(int decisions, std::uint64_t seed) { return {4, 200, 7, decisions, 3, 0.5, 0.99, seed}; }
+
+// The per-sub-episode formulation: one backward pass from every epoch's last decision, so an
+// episode costs O(J^2 |Q|^2). Same scaling as the library (one global reference). Returns the
+// counts of agent 0's lambda, for comparison.
+RowMatrix per_sub_episode_lambda(const LearningData& d, const JointController& jc) {
+  const auto N = static_cast<std::size_t>(d.agents);
+  std::size_t stride = 1;
+  for (const auto& c : jc.agents) stride = std::max(stride, static_cast<std::size_t>(c.nodes()));
+  std::vector<double> alpha(d.max_episode_decisions * stride), scale(d.max_episode_decisions),
+      log_l(d.max_episode_decisions), v(stride), w(stride), u(stride);
+  std::vector<AgentCounts> counts(N);
+  for (std::size_t n = 0; n < N; ++n) {
+    const auto& c = jc.agents[n];
+    const auto rows = static_cast<Eigen::Index>(d.seen_observations[n].size()) * c.nodes();
+    counts[n].mu = Eigen::VectorXd::Zero(c.nodes());
+    counts[n].lambda0 = RowMatrix::Zero(c.nodes(), c.actions());
+    counts[n].delta = RowMatrix::Zero(rows, c.nodes());
+    counts[n].lambda = RowMatrix::Zero(rows, c.actions());
+  }
+  std::vector<double> all_log_w(d.total_epochs());
+  double ref = -1e300;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::size_t k = 0; k < d.episodes; ++k) {
+      const std::size_t first = d.decision_begin[k * N];
+      for (std::size_t n = 0; n < N; ++n) {
+        const std::size_t b = d.decision_begin[k * N + n], J = d.decision_begin[k * N + n + 1] - b;
+        detail::forward(jc.agents[n], d.observation.data() + b, d.action.data() + b, J,
+                        alpha.data() + (b - first) * stride, stride, scale.data() + (b - first),
+                        log_l.data() + (b - first));
+      }
+      for (std::size_t e = d.epoch_begin[k]; e < d.epoch_begin[k + 1]; ++e) {
+        double lw = d.log_rt[e];
+        for (std::size_t n = 0; n < N; ++n) {
+          const int j = d.last[e * N + n];
+          if (j >= 0) lw += log_l[d.decision_begin[k * N + n] - first + static_cast<std::size_t>(j)];
+        }
+        if (pass == 0) {
+          all_log_w[e] = lw;
+          ref = std::max(ref, lw);
+          continue;
+        }
+        if (!std::isfinite(lw)) continue;
+        const double x = std::exp(lw - ref);
+        for (std::size_t n = 0; n < N; ++n) {
+          const int je = d.last[e * N + n];
+          if (je < 0) continue;
+          const Controller& c = jc.agents[n];
+          const int Q = c.nodes(), M = c.actions();
+          const std::size_t b = d.decision_begin[k * N + n], pos = b - first;
+          AgentCounts& cnt = counts[n];
+          for (int q = 0; q < Q; ++q) v[static_cast<std::size_t>(q)] = 1.0 / Q;
+          for (std::size_t j = static_cast<std::size_t>(je);; --j) {
+            const double* a = alpha.data() + (pos + j) * stride;
+            double z = 0.0;
+            for (int q = 0; q < Q; ++q) z += a[q] * v[static_cast<std::size_t>(q)];
+            const int m = d.action[b + j];
+            double* lam = j == 0 ? cnt.lambda0.data() + m
+                                 : cnt.lambda.data() + static_cast<std::ptrdiff_t>(d.observation_slot[b + j]) * Q * M + m;
+            for (int q = 0; q < Q; ++q) lam[q * M] += x * a[q] * v[static_cast<std::size_t>(q)] / z;
+            if (j == 0) break;
+            const int o = d.observation[b + j];
+            const double* D = c.delta.data() + static_cast<std::ptrdiff_t>(o) * Q * Q;
+            const double* L = c.lambda.data() + static_cast<std::ptrdiff_t>(o) * Q * M;
+            for (int q2 = 0; q2 < Q; ++q2) w[static_cast<std::size_t>(q2)] = L[q2 * M + m] * v[static_cast<std::size_t>(q2)];
+            const double* ap = a - stride;
+            double Z = 0.0, su = 0.0;
+            for (int q = 0; q < Q; ++q) {
+              double s = 0.0;
+              for (int q2 = 0; q2 < Q; ++q2) s += D[q * Q + q2] * w[static_cast<std::size_t>(q2)];
+              u[static_cast<std::size_t>(q)] = s;
+              su += s;
+              Z += ap[q] * s;
+            }
+            double* cd = cnt.delta.data() + static_cast<std::ptrdiff_t>(d.observation_slot[b + j]) * Q * Q;
+            for (int q = 0; q < Q; ++q)
+              for (int q2 = 0; q2 < Q; ++q2) cd[q * Q + q2] += x / Z * ap[q] * D[q * Q + q2] * w[static_cast<std::size_t>(q2)];
+            for (int q = 0; q < Q; ++q) v[static_cast<std::size_t>(q)] = u[static_cast<std::size_t>(q)] / su;
+          }
+        }
+      }
+    }
+  }
+  return counts[0].lambda * std::exp(ref);
+}
+
+}  // namespace
+
+int main() {
+  std::printf("bench_learning (synthetic: 4 agents, 200 observations, 7 macro-actions)\n\n");
+
+  // 1. PoEM iteration time against K.
+  std::printf("1. PoEM iteration time vs K (|Q| = 3, 15 decisions per agent, 1 thread)\n");
+  const Dataset big = synthetic_dataset(sar_like(15, 1), 8000);
+  double per_episode_first = 0.0;
+  for (std::size_t K : {1000u, 2000u, 4000u, 8000u}) {
+    const LearningData d = prepare(slice(big, 0, K));
+    engine::RandomStream s(1, {K});
+    const JointController start = sample_joint_controller(d.shapes(std::vector<int>{3}), s);
+    PoemConfig config;
+    config.tolerance = 0.0;
+    config.max_iterations = 10;
+    PoemResult r;
+    const double t = best_of(3, [&] { r = run_poem(d, start, config); });
+    const double per_iteration = t / static_cast<double>(r.log_objective.size());
+    const double per_episode = per_iteration / static_cast<double>(K);
+    if (per_episode_first == 0.0) per_episode_first = per_episode;
+    std::printf("   K = %5zu: %8.3f ms per iteration, %6.3f us per episode (x%.2f of K = 1000)\n", K,
+                per_iteration * 1e3, per_episode * 1e6, per_episode / per_episode_first);
+  }
+
+  // 2. Combined backward message vs one backward pass per sub-episode.
+  std::printf("\n2. combined backward message vs per-sub-episode backward passes (|Q| = 3, 1 thread)\n");
+  for (int J : {15, 60, 200}) {
+    const LearningData d = prepare(synthetic_dataset(sar_like(J, 2), J >= 200 ? 50 : 200));
+    engine::RandomStream s(2, {static_cast<std::uint64_t>(J)});
+    const JointController jc = sample_joint_controller(d.shapes(std::vector<int>{3}), s);
+    EStep e_step(d, d.shapes(std::vector<int>{3}), 1);
+    engine::ThreadPool pool(1);
+    RowMatrix combined, naive;
+    const double t_combined = best_of(3, [&] {
+      const ExpectedCounts& r = e_step.run(jc, pool);
+      combined = r.agents[0].lambda * std::exp(r.log_scale);
+    });
+    const double t_naive = best_of(1, [&] { naive = per_sub_episode_lambda(d, jc); });
+    const double diff = (combined - naive).cwiseAbs().maxCoeff() / naive.cwiseAbs().maxCoeff();
+    std::printf("   J = %3d decisions per agent: combined %8.3f ms, per-sub-episode %9.3f ms, ratio %6.1fx "
+                "(max rel. count difference %.1e)\n",
+                J, t_combined * 1e3, t_naive * 1e3, t_naive / t_combined, diff);
+  }
+
+  // 3. E-step GFLOP/s at |Q| = 10.
+  std::printf("\n3. E-step throughput at |Q| = 10 (K = 2000, 15 decisions per agent)\n");
+  {
+    const LearningData d = prepare(slice(big, 0, 2000));
+    engine::RandomStream s(3, {});
+    const JointController jc = sample_joint_controller(d.shapes(std::vector<int>{10}), s);
+    for (unsigned threads : {1u, 2u}) {
+      EStep e_step(d, d.shapes(std::vector<int>{10}), 8);
+      engine::ThreadPool pool(threads);
+      const double t = best_of(5, [&] { e_step.run(jc, pool); });
+      std::printf("   %u thread(s): %8.3f ms per E-step, %.2f GFLOP/s (%.3g flop per E-step)\n", threads, t * 1e3,
+                  e_step.flops() / t * 1e-9, e_step.flops());
+    }
+  }
+
+  // 4. iSEM speed-up from 1 to 2 threads.
+  double reference_speedup = 1.0;
+  std::printf("\n4. iSEM speed-up (M = 4, T_max = 1, |Q| = 3, 10 PoEM iterations per slot, K = 2000)\n");
+  // Beside it, the speed-up of a trivially parallel loop now
+  // (on a shared machine the reference shows how much of the second core is actually free).
+  {
+    double reference[2] = {0.0, 0.0};
+    for (unsigned threads : {1u, 2u}) {
+      engine::ThreadPool pool(threads);
+      std::vector<double> out(4);
+      reference[threads - 1] = best_of(3, [&] {
+        pool.parallel_for(4, [&](std::size_t i) {
+          double x = 0.0;
+          for (int k = 0; k < 20'000'000; ++k) x += std::sqrt(static_cast<double>(k) + static_cast<double>(i));
+          out[i] = x;
+        });
+      });
+    }
+    reference_speedup = reference[0] / reference[1];
+    std::printf("   (reference: a trivially parallel loop speeds up x%.2f from 1 to 2 threads right now)\n",
+                reference_speedup);
+  }
+  {
+    const LearningData train = prepare(slice(big, 0, 2000));
+    const LearningData eval = prepare(slice(big, 2000, 2500));
+    IsemConfig config;
+    config.slots = 4;
+    config.max_iterations = 1;
+    config.poem.tolerance = 0.0;
+    config.poem.max_iterations = 10;
+    const std::vector<int> nodes{3};
+    double t1 = 0.0;
+    for (unsigned threads : {1u, 2u}) {
+      engine::ThreadPool pool(threads);
+      const double t = best_of(3, [&] { run_isem(train, eval, nodes, config, pool); });
+      if (threads == 1) t1 = t;
+      std::printf("   %u thread(s): %8.3f ms (speed-up x%.2f; %.0f%% of the reference speed-up)\n", threads, t * 1e3,
+                  t1 / t, 100.0 * (t1 / t) / (threads == 1 ? 1.0 : reference_speedup));
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,5 @@
+# bench_learning: PoEM iteration time against K, combined vs per-sub-episode backward messages,
+# E-step GFLOP/s at |Q| = 10, iSEM speed-up from 1 to 2 threads.
+add_executable(bench_learning ${CMAKE_CURRENT_LIST_DIR}/bench_learning.cpp)
+target_include_directories(bench_learning PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_learning PRIVATE macdec_learning macdec_warnings)

@@ -1,0 +1,181 @@
+// End-to-end tests of the sweep runner on a tiny sweep of the real SAR scenario.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <catch2/catch.hpp>
+
+#include "experiments/json_fields.hpp"
+#include "experiments/sweep/records.hpp"
+#include "experiments/sweep/summary.hpp"
+#include "experiments/sweep/sweep_config.hpp"
+#include "experiments/sweep/sweep_runner.hpp"
+
+using namespace experiments;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json tiny_config(const fs::path& out) {
+  json j = json::parse(R"({
+    "name": "tiny",
+    "grid": {"rho": [0.85], "K": [10, 20], "M": [2], "Q": [1, 2]},
+    "algorithms": ["poem", "isem"], "repetitions": 2, "seed": 11,
+    "poem": {"max_iterations": 40},
+    "isem": {"epsilon": 0.05, "t_max": 2},
+    "evaluation": {"eval_min": 10, "test_episodes": 30, "onpolicy_episodes": 30, "reference_episodes": 30},
+    "figures": [{"name": "k", "x": "K", "where": {"Q": 2}}]
+  })");
+  j["scenario"] = std::string(MACDEC_SOURCE_DIR) + "/configs/scenarios/sar.json";
+  j["output_dir"] = out.string();
+  return j;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const auto dir = fs::temp_directory_path() / ("macdec_sweep_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Records without their timings, in canonical order.
+std::vector<json> records_without_timings(const fs::path& dir) {
+  RecordStore store((dir / "records.jsonl").string());
+  store.load();
+  std::vector<json> out;
+  for (const auto& [key, r] : store.records()) out.push_back(to_json(r, false));
+  return out;
+}
+
+SweepOutcome run(const json& j, unsigned threads, std::size_t stop_after = 0, bool figures = false) {
+  SweepOptions options;
+  options.threads = threads;
+  options.stop_after = stop_after;
+  options.figures = figures;
+  return run_sweep(parse_sweep_config(j, "tiny.json"), options);
+}
+
+}  // namespace
+
+TEST_CASE("a tiny sweep runs end to end and its summary equals its records", "[sweep]") {
+  const auto dir = fresh_dir("e2e");
+  const json config = tiny_config(dir);
+  const auto outcome = run(config, 2, 0, true);
+  CHECK(outcome.complete);
+  CHECK(outcome.total == 2u * 2u * 2u * 2u);  // reps x K x Q x (PoEM + iSEM M=2)
+  for (const auto& f : sweep_output_files(parse_sweep_config(config, "tiny.json")))
+    CHECK(fs::exists(dir / f));
+  CHECK(read_json_file((dir / "config.json").string()) == config);
+
+  // Recompute mean and deviation of the test value of every group from the records.
+  RecordStore store((dir / "records.jsonl").string());
+  store.load();
+  REQUIRE(store.records().size() == outcome.total);
+  const json summary = read_json_file((dir / "summary.json").string());
+  REQUIRE(summary.at("cells").size() == 8u);
+  for (const auto& cell : summary.at("cells")) {
+    std::vector<double> values;
+    for (const auto& [key, r] : store.records())
+      if (algorithm_name(key.algorithm) == cell.at("algorithm").get<std::string>() && key.K == cell.at("K") &&
+          key.M == cell.at("M") && key.Q == cell.at("Q"))
+        values.push_back(r.metrics.test_value);
+    REQUIRE(values.size() == 2u);
+    const double mean = (values[0] + values[1]) / 2.0;
+    const double sd = std::abs(values[0] - values[1]) / std::sqrt(2.0);
+    const auto& s = cell.at("metrics").at("test_value");
+    CHECK(s.at("n") == 2);
+    CHECK(s.at("mean").get<double>() == Approx(mean).margin(1e-15));
+    CHECK(s.at("sd").get<double>() == Approx(sd).margin(1e-15));
+  }
+  // iSEM's best evaluation value never decreases, and iSEM never ends below its first sample.
+  for (const auto& [key, r] : store.records()) {
+    const auto& best = r.metrics.best_eval_per_iteration;
+    for (std::size_t i = 1; i < best.size(); ++i) CHECK(best[i] >= best[i - 1]);
+  }
+  const json refs = read_json_file((dir / "references.json").string());
+  CHECK(refs.size() == 2u);  // the expert and the behaviour policy at rho = 0.85
+
+  // Rerunning a complete sweep does no new work.
+  const auto again = run(config, 1);
+  CHECK(again.run == 0u);
+  CHECK(again.already_done == outcome.total);
+}
+
+TEST_CASE("a sweep stopped midway resumes to the same records and summary", "[sweep]") {
+  const auto whole = fresh_dir("whole"), parts = fresh_dir("parts");
+  run(tiny_config(whole), 2);
+  const auto first = run(tiny_config(parts), 2, 3);
+  CHECK_FALSE(first.complete);
+  CHECK(first.run >= 3u);
+  CHECK(first.run < first.total);
+  CHECK_FALSE(fs::exists(parts / "summary.csv"));  // nothing final from an incomplete sweep
+  const auto second = run(tiny_config(parts), 2);
+  CHECK(second.complete);
+  CHECK(second.already_done == first.run);
+  CHECK(second.run == first.total - first.run);
+  CHECK(records_without_timings(parts) == records_without_timings(whole));
+  const json a = read_json_file((whole / "claims.json").string()), b = read_json_file((parts / "claims.json").string());
+  CHECK(a == b);
+}
+
+TEST_CASE("a sweep gives the same records with 1 and 2 threads", "[sweep]") {
+  const auto one = fresh_dir("one"), two = fresh_dir("two");
+  run(tiny_config(one), 1);
+  run(tiny_config(two), 2);
+  CHECK(records_without_timings(one) == records_without_timings(two));
+  CHECK(read_text(one / "references.json") == read_text(two / "references.json"));
+}
+
+TEST_CASE("bad sweeps are refused before anything is written", "[sweep]") {
+  SECTION("a missing scenario") {
+    const auto dir = fresh_dir("bad_scenario");
+    json j = tiny_config(dir);
+    j["scenario"] = "/nonexistent/scenario.json";
+    CHECK_THROWS_WITH(run(j, 1), Catch::Contains("/nonexistent/scenario.json"));
+    CHECK_FALSE(fs::exists(dir));
+  }
+  SECTION("a changed config in a folder that holds another sweep") {
+    const auto dir = fresh_dir("changed");
+    json j = tiny_config(dir);
+    run(j, 2, 1);
+    const std::string records_before = read_text(dir / "records.jsonl");
+    j["seed"] = 12;
+    CHECK_THROWS_WITH(run(j, 1), Catch::Contains("holds the results of a different config"));
+    CHECK(read_text(dir / "records.jsonl") == records_before);
+  }
+}
+
+TEST_CASE("shards 0/3, 1/3, 2/3 and a merge equal the single-process run", "[sweep][shard]") {
+  const auto whole = fresh_dir("shard_whole"), sharded = fresh_dir("shard_parts");
+  run(tiny_config(whole), 2);
+  const SweepConfig config = parse_sweep_config(tiny_config(sharded), "tiny.json");
+  SweepOptions options;
+  options.threads = 2;
+  options.figures = false;
+  for (int i : {0, 2}) {
+    options.shard = Shard{i, 3};
+    const auto outcome = run_sweep(config, options);
+    CHECK_FALSE(outcome.complete);
+    CHECK(outcome.run == outcome.total);
+  }
+  options.shard.reset();
+  // Shard 1 is missing: merge says so and writes nothing.
+  CHECK_THROWS_WITH(merge_sweep(config, options), Catch::Contains("shard 1/3 is missing"));
+  CHECK_FALSE(fs::exists(sharded / "records.jsonl"));
+  options.shard = Shard{1, 3};
+  run_sweep(config, options);
+  options.shard.reset();
+  const auto merged = merge_sweep(config, options);
+  CHECK(merged.complete);
+  CHECK(records_without_timings(sharded) == records_without_timings(whole));
+  CHECK(read_json_file((whole / "claims.json").string()) == read_json_file((sharded / "claims.json").string()));
+  const json a = read_json_file((whole / "summary.json").string()), b = read_json_file((sharded / "summary.json").string());
+  CHECK(a.at("references") == b.at("references"));
+}

@@ -1,0 +1,64 @@
+// A sweep over 3 MPI ranks (oversubscribed on 2 cores) gives the single-process records and
+// summary. Runs the real program under mpirun, as a user would.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <catch2/catch.hpp>
+
+#include "experiments/json_fields.hpp"
+#include "experiments/sweep/records.hpp"
+#include "experiments/sweep/sweep_config.hpp"
+#include "experiments/sweep/sweep_runner.hpp"
+
+using namespace experiments;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json tiny(const fs::path& out) {
+  json j = json::parse(R"({
+    "name": "tiny_mpi",
+    "grid": {"rho": [0.85], "K": [10, 20], "M": [2], "Q": [1, 2]},
+    "algorithms": ["poem", "isem"], "repetitions": 2, "seed": 11,
+    "poem": {"max_iterations": 40}, "isem": {"t_max": 2},
+    "evaluation": {"eval_min": 10, "test_episodes": 30, "onpolicy_episodes": 30, "reference_episodes": 30}
+  })");
+  j["scenario"] = std::string(MACDEC_SOURCE_DIR) + "/configs/scenarios/sar.json";
+  j["output_dir"] = out.string();
+  return j;
+}
+
+std::vector<json> records_without_timings(const fs::path& dir) {
+  RecordStore store((dir / "records.jsonl").string());
+  store.load();
+  std::vector<json> out;
+  for (const auto& [key, r] : store.records()) out.push_back(to_json(r, false));
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("mpirun -np 3 gives the records and summary of the single-process sweep", "[sweep][mpi]") {
+  const auto base = fs::temp_directory_path() / "macdec_mpi";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const auto single = base / "single", ranks = base / "ranks";
+  {
+    SweepOptions options;
+    options.threads = 1;
+    options.figures = false;
+    run_sweep(parse_sweep_config(tiny(single), "tiny.json"), options);
+  }
+  const fs::path config = base / "tiny.json";
+  std::ofstream(config) << tiny(ranks).dump(2);
+  const std::string cmd = "mpirun --allow-run-as-root --oversubscribe -np 3 " + std::string(MACDEC_BINARY) +
+                          " sweep " + config.string() + " --threads 1 --no-figures > " + (base / "mpi.log").string() +
+                          " 2>&1";
+  INFO(cmd);
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  CHECK(records_without_timings(ranks) == records_without_timings(single));
+  CHECK(read_json_file((ranks / "claims.json").string()) == read_json_file((single / "claims.json").string()));
+  CHECK(read_json_file((ranks / "references.json").string()) == read_json_file((single / "references.json").string()));
+}

@@ -1,0 +1,88 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "models/policies/random_policy.hpp"
+#include "models/simulator.hpp"
+#include "test_helpers.hpp"
+
+using namespace models;
+
+TEST_CASE("simulator exposes what a learner needs", "[models][simulator]") {
+  const Scenario& s = models_test::scenario("sar");
+  Simulator sim(s);
+  REQUIRE(sim.robot_count() == 4);
+  REQUIRE(sim.observation_count() == 648);
+  for (int r = 0; r < sim.robot_count(); ++r)
+    REQUIRE(sim.macro_action_count(r) == (sim.type_name(r) == "ugv" ? 7 : 6));
+  REQUIRE(sim.discount() == 0.99);
+}
+
+TEST_CASE("per episode: saved - lost = undiscounted reward, and saved + lost + alive = victims", "[models][simulator]") {
+  for (const char* name : {"sar", "sar-obstacles"}) {
+    const Scenario& s = models_test::scenario(name);
+    Simulator sim(s);
+    RandomPolicy policy;
+    EpisodeResult out;
+    for (std::uint64_t k = 0; k < 50; ++k) {
+      CAPTURE(name, k, models_test::kRootSeed);
+      sim.run(models_test::kRootSeed, k, policy, {}, out);
+      double total = 0.0, discounted = 0.0;
+      for (const auto& r : out.log.rewards) {
+        total += r.value;
+        discounted += std::pow(s.discount, r.time) * r.value;
+      }
+      REQUIRE(out.summary.saved - out.summary.lost == total);
+      REQUIRE(out.summary.saved + out.summary.lost + out.summary.alive == s.victims.count);
+      REQUIRE(out.summary.discounted_return == Approx(discounted).margin(1e-12));
+      REQUIRE(out.summary.length <= s.horizon);
+      for (std::size_t i = 1; i < out.log.decisions.size(); ++i)
+        REQUIRE(out.log.decisions[i - 1].time <= out.log.decisions[i].time);
+    }
+  }
+}
+
+TEST_CASE("sensing: the UAV reports presence only, UGVs report criticality; first observations are empty",
+          "[models][simulator]") {
+  const Scenario& s = models_test::scenario("sar");
+  Simulator sim(s);
+  RandomPolicy policy;
+  int uav_at_victims = 0, ugv_critical = 0;
+  for (std::uint64_t k = 0; k < 50; ++k) {
+    const EpisodeResult out = sim.run(models_test::kRootSeed, k, policy);
+    for (std::size_t i = 0; i < out.log.decisions.size(); ++i) {
+      const auto& d = out.log.decisions[i];
+      const Observation o = decode_observation(d.observation, s.site_count());
+      if (d.time == 0.0) REQUIRE(d.observation == 0);  // at the muster, nothing known yet
+      if (sim.type_name(d.agent) == "uav") {
+        REQUIRE(o.location_state <= 1);  // its own sensing: no health from the air
+        uav_at_victims += (o.location != 0 && o.location_state == 1) ? 1 : 0;
+      } else {
+        ugv_critical += o.location_state == 2 ? 1 : 0;
+      }
+    }
+  }
+  REQUIRE(uav_at_victims > 100);
+  REQUIRE(ugv_critical > 10);
+}
+
+TEST_CASE("observation noise replaces reported states by random ones", "[models][simulator]") {
+  Scenario s = models_test::scenario("sar");
+  s.observation_noise = 1.0;
+  Simulator sim(s);
+  RandomPolicy policy;
+  int at_muster = 0, nonzero = 0;
+  for (std::uint64_t k = 0; k < 20; ++k) {
+    const EpisodeResult out = sim.run(models_test::kRootSeed, k, policy);
+    for (const auto& d : out.log.decisions) {
+      const Observation o = decode_observation(d.observation, s.site_count());
+      if (o.location != 0) continue;  // the muster never holds victims: its true state is 0
+      ++at_muster;
+      nonzero += o.location_state != 0 ? 1 : 0;
+    }
+  }
+  // With noise 1 each report is uniform over {0, 1, 2}: about 2/3 non-zero.
+  REQUIRE(at_muster > 100);
+  REQUIRE(nonzero > at_muster / 2);
+  REQUIRE(nonzero < at_muster * 5 / 6);
+}
