@@ -5,6 +5,7 @@ add_library(macdec_engine
   random_stream.cpp
   continuous_system.cpp
   thread_pool.cpp
+  atomic_file.cpp
 )
 target_include_directories(macdec_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(macdec_engine

@@ -17,7 +17,6 @@ add_library(macdec_experiments
   render/svg_render.cpp
   render/html_replay.cpp
   render/html_template.cpp
-  render/atomic_write.cpp
 )
 target_include_directories(macdec_experiments PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(macdec_experiments

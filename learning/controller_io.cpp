@@ -1,5 +1,7 @@
 #include "learning/controller_io.hpp"
 
+#include "engine/atomic_file.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -169,15 +171,7 @@ JointController controller_from_json(const std::string& text, const std::string&
 
 void save_controller(const JointController& controller, const std::filesystem::path& path) {
   const std::string text = controller_to_json(controller);
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot open for writing");
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
-  }
-  std::filesystem::rename(tmp, path);
+  engine::write_file_atomically(path, text);
 }
 
 JointController load_controller(const std::filesystem::path& path) {

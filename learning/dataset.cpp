@@ -1,5 +1,7 @@
 #include "learning/dataset.hpp"
 
+#include "engine/atomic_file.hpp"
+
 #include <cmath>
 #include <fstream>
 
@@ -236,23 +238,17 @@ void save_dataset(const Dataset& dataset, const std::filesystem::path& path) {
       throw std::invalid_argument("save_dataset: episode " + std::to_string(k) + ": " + e.what());
     }
   }
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot open for writing");
-    out << header_json(dataset.header, dataset.episodes.size()).dump() << '\n';
-    for (std::size_t k = 0; k < dataset.episodes.size(); ++k) {
-      const auto& e = dataset.episodes[k];
-      json decisions = json::array(), rewards = json::array();
-      for (const auto& d : e.decisions)
-        decisions.push_back(json::array({d.time, d.agent, d.observation, d.action, d.probability}));
-      for (const auto& r : e.rewards) rewards.push_back(json::array({r.time, r.value}));
-      out << json{{"episode", k}, {"decisions", std::move(decisions)}, {"rewards", std::move(rewards)}}.dump() << '\n';
-    }
-    out.flush();
-    if (!out) throw std::runtime_error(tmp.string() + ": write failed");
+  std::string text = header_json(dataset.header, dataset.episodes.size()).dump() + '\n';
+  for (std::size_t k = 0; k < dataset.episodes.size(); ++k) {
+    const auto& e = dataset.episodes[k];
+    json decisions = json::array(), rewards = json::array();
+    for (const auto& d : e.decisions)
+      decisions.push_back(json::array({d.time, d.agent, d.observation, d.action, d.probability}));
+    for (const auto& r : e.rewards) rewards.push_back(json::array({r.time, r.value}));
+    text += json{{"episode", k}, {"decisions", std::move(decisions)}, {"rewards", std::move(rewards)}}.dump();
+    text += '\n';
   }
-  std::filesystem::rename(tmp, path);
+  engine::write_file_atomically(path, text);
 }
 
 Dataset load_dataset(const std::filesystem::path& path, const std::optional<std::string>& expected_hash) {

@@ -1,12 +1,19 @@
 // `macdec evaluate`: the off-policy value (the paper's eq. 1) of a controller file on a dataset,
-// with the effective sample sizes of the importance weights. Prints one JSON object.
+// with the effective sample sizes of the importance weights, and (with --scenario) its
+// on-policy value: the controllers run decentralized in the simulator. Prints one JSON object.
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <optional>
 
 #include <nlohmann/json.hpp>
 
+#include "engine/thread_pool.hpp"
 #include "experiments/cli/command.hpp"
+#include "experiments/controller_policy.hpp"
+#include "experiments/data_collection.hpp"
+#include "experiments/on_policy.hpp"
+#include "experiments/sweep/records.hpp"
 #include "learning/controller_io.hpp"
 #include "learning/dataset.hpp"
 #include "learning/learning_data.hpp"
@@ -14,25 +21,11 @@
 
 namespace experiments::cli {
 
-int run_evaluate(const std::vector<std::string>& args) {
-  namespace po = boost::program_options;
-  po::options_description options("evaluate options");
-  options.add_options()
-      ("controller", po::value<std::string>()->required(), "controller file (JSON, from macdec learn)")
-      ("data", po::value<std::string>()->required(), "test dataset (JSON Lines), never used for training")
-      ("episodes", po::value<long long>()->default_value(-1), "use only the first N episodes")
-      ("hash", po::value<std::string>(), "expected scenario hash of the dataset")
-      ("out", po::value<std::string>(), "also write the result to this file");
-  po::variables_map vm;
-  if (!parse_options("evaluate", "--controller FILE --data FILE [options]", args, options, vm)) return 0;
-  const std::string controller_file = vm["controller"].as<std::string>();
-  const std::string data_file = vm["data"].as<std::string>();
-  const std::optional<std::string> hash =
-      vm.count("hash") ? std::optional<std::string>(vm["hash"].as<std::string>()) : std::nullopt;
+namespace {
 
-  const learning::JointController controller = learning::load_controller(controller_file);
+nlohmann::json off_policy(const learning::JointController& controller, const std::string& controller_file,
+                          const std::string& data_file, const std::optional<std::string>& hash, long long episodes) {
   learning::Dataset data = learning::load_dataset(data_file, hash);
-  const long long episodes = vm["episodes"].as<long long>();
   if (episodes >= 0) {
     if (static_cast<std::size_t>(episodes) > data.episodes.size())
       throw UsageError("--episodes " + std::to_string(episodes) + " exceeds the " +
@@ -49,21 +42,64 @@ int run_evaluate(const std::vector<std::string>& args) {
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(controller_file + " does not fit " + data_file + ": " + e.what());
   }
-  const nlohmann::json out = {{"controller", controller_file},
-                              {"data", data_file},
-                              {"episodes", v.episodes},
-                              {"value", v.value},
-                              {"log_abs_value", v.log_abs_value},
-                              {"sign", v.sign},
-                              {"ess", v.effective_sample_size},
-                              {"contribution_ess", v.contribution_ess}};
-  std::cout << out.dump() << "\n";
-  if (vm.count("out")) {
-    std::ofstream file(vm["out"].as<std::string>(), std::ios::trunc);
-    if (!file) throw std::runtime_error(vm["out"].as<std::string>() + ": cannot open for writing");
-    file << out.dump(2) << "\n";
+  return {{"data", data_file},
+          {"episodes", v.episodes},
+          {"value", v.value},
+          {"log_abs_value", v.log_abs_value},
+          {"sign", v.sign},
+          {"ess", v.effective_sample_size},
+          {"contribution_ess", v.contribution_ess}};
+}
+
+}  // namespace
+
+int run_evaluate(const std::vector<std::string>& args) {
+  namespace po = boost::program_options;
+  po::options_description options("evaluate options");
+  options.add_options()
+      ("controller", po::value<std::string>()->required(), "controller file (JSON, from macdec learn)")
+      ("data", po::value<std::string>(), "test dataset (JSON Lines), never used for training")
+      ("scenario", po::value<std::string>(), "also run the controllers in this scenario (on-policy)")
+      ("onpolicy-episodes", po::value<std::size_t>()->default_value(1000), "on-policy episodes")
+      ("seed", po::value<std::uint64_t>()->default_value(1), "master seed of the on-policy episodes")
+      ("threads", po::value<unsigned>()->default_value(engine::ThreadPool::hardware_threads()), "threads")
+      ("episodes", po::value<long long>()->default_value(-1), "use only the first N episodes")
+      ("hash", po::value<std::string>(), "expected scenario hash of the dataset")
+      ("out", po::value<std::string>(), "also write the result to this file");
+  po::variables_map vm;
+  if (!parse_options("evaluate", "--controller FILE (--data FILE | --scenario FILE) [options]", args, options, vm))
+    return 0;
+  if (!vm.count("data") && !vm.count("scenario")) throw UsageError("give --data (off-policy), --scenario (on-policy) or both");
+  if (vm["threads"].as<unsigned>() == 0) throw UsageError("--threads must be at least 1");
+  if (vm["onpolicy-episodes"].as<std::size_t>() == 0) throw UsageError("--onpolicy-episodes must be at least 1");
+  const std::string controller_file = vm["controller"].as<std::string>();
+  const std::optional<std::string> hash =
+      vm.count("hash") ? std::optional<std::string>(vm["hash"].as<std::string>()) : std::nullopt;
+
+  const auto controller = std::make_shared<const learning::JointController>(learning::load_controller(controller_file));
+  nlohmann::json out = {{"controller", controller_file}};
+  if (vm.count("data")) out["off_policy"] = off_policy(*controller, controller_file, vm["data"].as<std::string>(), hash, vm["episodes"].as<long long>());
+  if (vm.count("scenario")) {
+    const std::string scenario_file = vm["scenario"].as<std::string>();
+    const models::Scenario scenario = models::load_scenario(scenario_file);
+    const std::string scenario_id = scenario_hash(scenario_file);
+    if (!controller->scenario_hash.empty() && controller->scenario_hash != scenario_id)
+      throw std::runtime_error(controller_file + " was learned on scenario " + controller->scenario_hash + " but " +
+                               scenario_file + " is scenario " + scenario_id);
+    engine::ThreadPool pool(vm["threads"].as<unsigned>());
+    const auto r = evaluate_on_policy(scenario, controller_policy_factory(controller), vm["seed"].as<std::uint64_t>(),
+                                      vm["onpolicy-episodes"].as<std::size_t>(), pool);
+    auto stat = [](const Statistic& s) { return nlohmann::json{{"mean", s.mean}, {"sd", s.sd}, {"se", s.se}, {"n", s.n}}; };
+    out["on_policy"] = {{"scenario", scenario_file},
+                        {"seed", vm["seed"].as<std::uint64_t>()},
+                        {"discounted_return", stat(r.discounted_return)},
+                        {"victims_saved", stat(r.saved)},
+                        {"victims_lost", stat(r.lost)}};
   }
+  std::cout << out.dump() << "\n";
+  if (vm.count("out")) write_file_atomically(vm["out"].as<std::string>(), out.dump(2) + "\n");
   return 0;
 }
 
 }  // namespace experiments::cli
+

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/thread_pool.hpp"
+#include "engine/atomic_file.hpp"
 #include "experiments/cli/command.hpp"
 #include "learning/controller_io.hpp"
 #include "learning/dataset.hpp"
@@ -40,14 +41,7 @@ learning::Dataset load_part(const std::string& file, const std::optional<std::st
 }
 
 void write_json(const std::string& file, const json& doc) {
-  const std::string tmp = file + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp + ": cannot open for writing");
-    out << doc.dump(2) << "\n";
-    if (!out) throw std::runtime_error(tmp + ": write failed");
-  }
-  std::filesystem::rename(tmp, file);
+  engine::write_file_atomically(file, doc.dump(2) + "\n");
 }
 
 }  // namespace

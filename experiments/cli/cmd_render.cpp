@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "experiments/cli/command.hpp"
-#include "experiments/render/atomic_write.hpp"
+#include "engine/atomic_file.hpp"
 #include "experiments/render/html_replay.hpp"
 #include "experiments/render/svg_render.hpp"
 #include "experiments/render/trace_reader.hpp"
@@ -102,11 +102,11 @@ int run_render(const std::vector<std::string>& args) {
   }
   if (vm.count("html")) html = render::render_html(trace);
   if (vm.count("svg")) {
-    render::write_file_atomically(vm["svg"].as<std::string>(), svg);
+    engine::write_file_atomically(vm["svg"].as<std::string>(), svg);
     std::cout << "wrote " << vm["svg"].as<std::string>() << " (t = " << t << " s)\n";
   }
   if (vm.count("html")) {
-    render::write_file_atomically(vm["html"].as<std::string>(), html);
+    engine::write_file_atomically(vm["html"].as<std::string>(), html);
     std::cout << "wrote " << vm["html"].as<std::string>() << " (" << trace.steps.size() << " steps, "
               << trace.end_time() << " s)\n";
   }

@@ -22,6 +22,14 @@ constexpr const char* kMusterStroke = "#1f5fbf";
 constexpr const char* kWallFill = "#555555";
 constexpr const char* kDeliveredRing = "#1f5fbf";
 
+// Concatenation through a stream (GCC 12 warns falsely on "literal" + std::string chains).
+template <class... A>
+std::string cat(const A&... a) {
+  std::ostringstream o;
+  (o << ... << a);
+  return o.str();
+}
+
 // Compact number: at most 2 decimals, no trailing zeros.
 std::string num(double x) {
   char buf[32];
@@ -212,7 +220,7 @@ std::string render_legend(const Trace& tr, const SvgLayout& L) {
   for (const auto& it : items) {
     victim_marker(o, x + vr, y0, vr, it.c, "", "");
     text(o, x + 2 * vr + 5, y0 + 4, 12, it.label);
-    x += 2 * vr + 14 + 7.0 * static_cast<double>(it.label.size());
+    x += 2 * vr + 26 + 7.2 * static_cast<double>(it.label.size());
   }
   const double y1 = y0 + 30;
   x = L.left;
@@ -222,12 +230,12 @@ std::string render_legend(const Trace& tr, const SvgLayout& L) {
   ugv_shape(o, 8);
   o << "</g>\n";
   text(o, x + 26, y1 + 4, 12, "UGV (arrow = heading)");
-  x += 170;
+  x += 200;
   o << "<g transform=\"translate(" << num(x + 10) << " " << num(y1) << ")\">\n";
   uav_shape(o, 9);
   o << "</g>\n";
-  text(o, x + 28, y1 + 4, 12, "UAV");
-  x += 70;
+  text(o, x + 28, y1 + 4, 12, "UAV (quadrotor)");
+  x += 150;
   auto swatch = [&](const char* fill, const char* stroke, const std::string& dash, const std::string& label) {
     o << "<rect x=\"" << num(x) << "\" y=\"" << num(y1 - 7) << "\" width=\"22\" height=\"14\" fill=\"" << fill
       << "\" stroke=\"" << stroke << "\" stroke-width=\"1.5\"" << dash << "/>\n";
@@ -237,7 +245,9 @@ std::string render_legend(const Trace& tr, const SvgLayout& L) {
   swatch(kMusterFill, kMusterStroke, " stroke-dasharray=\"4 2\"", "muster");
   swatch(kSiteFill, kSiteStroke, "", "victim site");
   swatch(kWallFill, "#222222", "", "wall (blocks UGVs)");
-  text(o, x, y1 + 4, 11, "small dot on a robot = victim carried", " fill=\"#555555\"");
+  text(o, L.left + 52, y1 + 26, 11,
+       "vN = victim N; a small dot on a robot = the victim it carries; RN label = robot N and its macro-action",
+       " fill=\"#555555\"");
   o << "</g>\n";
   return o.str();
 }
@@ -247,16 +257,16 @@ std::string render_frame(const Trace& tr, const Frame& f, const SvgLayout& L) {
   const double vr = victim_radius_px(L);
   auto victim = [&](std::size_t v, double r) {
     const VictimFrame& vf = f.victims[v];
-    const std::string attrs = " class=\"victim\" data-victim=\"" + std::to_string(v) + "\" data-health-class=\"" +
-                              health_class_name(vf.health_class) + "\" data-status=\"" + status_name(vf.status) +
-                              "\" data-health=\"" + fixed(vf.health, 4) + "\"";
-    const std::string title = "v" + std::to_string(v) + ": " + status_name(vf.status) + ", health " +
-                              fixed(vf.health, 2) + " (" + health_class_name(vf.health_class) + "), site " +
-                              tr.sites[static_cast<std::size_t>(tr.victims[v].site)].name;
+    const std::string attrs = cat(" class=\"victim\" data-victim=\"", v, "\" data-health-class=\"",
+                                  health_class_name(vf.health_class), "\" data-status=\"", status_name(vf.status),
+                                  "\" data-health=\"", fixed(vf.health, 4), "\"");
+    const std::string title = cat("v", v, ": ", status_name(vf.status), ", health ", fixed(vf.health, 2), " (",
+                                  health_class_name(vf.health_class), "), site ",
+                                  tr.sites[static_cast<std::size_t>(tr.victims[v].site)].name);
     const double cx = L.x(vf.x), cy = L.y(vf.y);
     victim_marker(o, cx, cy, r, vf.health_class, attrs, title);
     if (vf.carrier < 0)
-      text(o, cx + r + 1, cy - r + 1, std::max(8.0, 0.22 * L.scale), "v" + std::to_string(v), " fill=\"#333333\"");
+      text(o, cx + r + 1, cy - r + 1, std::max(8.0, 0.22 * L.scale), cat("v", v), " fill=\"#333333\"");
   };
   o << "<g id=\"victims\">\n";
   for (std::size_t v = 0; v < f.victims.size(); ++v)
@@ -270,8 +280,8 @@ std::string render_frame(const Trace& tr, const Frame& f, const SvgLayout& L) {
     o << "<g class=\"robot\" data-robot=\"" << r << "\" data-type=\"" << xml_escape(info.type) << "\" data-ground=\""
       << (info.ground ? "true" : "false") << "\" data-carrying=\"" << s.carrying << "\" transform=\"translate("
       << num(L.x(s.x)) << " " << num(L.y(s.y)) << ")\">\n<title>"
-      << xml_escape("R" + std::to_string(r) + " (" + info.type + "): " + macro_action_label(tr, r, s.macro_action) +
-                    (s.carrying >= 0 ? ", carrying v" + std::to_string(s.carrying) : ""))
+      << xml_escape(cat("R", r, " (", info.type, "): ", macro_action_label(tr, r, s.macro_action),
+                        s.carrying >= 0 ? cat(", carrying v", s.carrying) : std::string()))
       << "</title>\n<g transform=\"rotate(" << num(deg) << ")\">\n";
     if (info.ground)
       ugv_shape(o, rp);
@@ -286,8 +296,8 @@ std::string render_frame(const Trace& tr, const Frame& f, const SvgLayout& L) {
   for (std::size_t r = 0; r < f.robots.size(); ++r) {
     const RobotState& s = f.robots[r];
     const double rp = robot_radius_px(tr.robots[r], L);
-    std::string label = "R" + std::to_string(r) + " " + macro_action_label(tr, r, s.macro_action);
-    if (s.carrying >= 0) label += " [v" + std::to_string(s.carrying) + "]";
+    std::string label = cat("R", r, " ", macro_action_label(tr, r, s.macro_action));
+    if (s.carrying >= 0) label += cat(" [v", s.carrying, "]");
     const double size = std::clamp(0.24 * L.scale, 8.0, 13.0);
     text(o, L.x(s.x), L.y(s.y) + rp + size + 1, size, label,
          " text-anchor=\"middle\" fill=\"#111111\" stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\"");

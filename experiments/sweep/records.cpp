@@ -1,5 +1,7 @@
 #include "experiments/sweep/records.hpp"
 
+#include "engine/atomic_file.hpp"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -133,18 +135,7 @@ void RecordStore::rewrite_sorted() const {
 }
 
 void write_file_atomically(const std::string& path, const std::string& text) {
-  const fs::path target(path);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  // A name of this process's own, so that concurrent writers (shards, MPI ranks) never share it.
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp + ": cannot open for writing");
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error(tmp + ": write failed");
-  }
-  fs::rename(tmp, target);
+  engine::write_file_atomically(path, text);
 }
 
 }  // namespace experiments

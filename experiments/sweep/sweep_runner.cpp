@@ -10,8 +10,6 @@
 #include <mutex>
 #include <sstream>
 
-#include <unistd.h>
-
 #include "engine/random_stream.hpp"
 #include "engine/thread_pool.hpp"
 #include "experiments/controller_policy.hpp"
@@ -96,11 +94,7 @@ class DataCache {
     learning::Dataset data = collect_dataset(scenario_, hash_, request, pool_);
     seconds += seconds_since(t0);
     fs::create_directories(dir_);
-    // Written under a name of this process's own and renamed, so that shards and MPI ranks
-    // that collect the same dataset at the same time never write into each other's file.
-    const fs::path part = path.string() + "." + std::to_string(::getpid()) + ".part";
-    learning::save_dataset(data, part);
-    fs::rename(part, path);
+    learning::save_dataset(data, path);  // atomic, safe for concurrent shards and MPI ranks
     return data;
   }
 

@@ -56,7 +56,8 @@ TEST_CASE("collected datasets are byte-identical with 1 and 2 threads and load b
   learning::save_dataset(a, dir / "a.jsonl");
   learning::save_dataset(b, dir / "b.jsonl");
   CHECK(bytes_of(dir / "a.jsonl") == bytes_of(dir / "b.jsonl"));
-  CHECK_FALSE(fs::exists(dir / "a.jsonl.tmp"));
+  for (const auto& entry : fs::directory_iterator(dir))  // no temporary left behind
+    CHECK(entry.path().filename().string().find(".tmp") == std::string::npos);
   const auto loaded = learning::load_dataset(dir / "a.jsonl", scenario_hash(kScenario));
   REQUIRE(loaded.episodes.size() == 60u);
   CHECK(loaded.episodes == a.episodes);

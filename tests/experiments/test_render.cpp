@@ -12,7 +12,6 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "experiments/render/atomic_write.hpp"
 #include "experiments/render/html_replay.hpp"
 #include "experiments/render/svg_render.hpp"
 #include "experiments/render/trace_reader.hpp"
@@ -91,7 +90,7 @@ std::string expected_class(const json& doc, std::size_t v, double t) {
   if (status == "dead") return "deceased";
   const json& victim = doc["victims"][v];
   const double h = victim["initial_health"].get<double>() - victim["decay_rate"].get<double>() * t;
-  if (h <= 0) return "deceased";
+  if (h <= 1e-9) return "deceased";  // at its death time (up to rounding) or later
   if (h < kCritical) return "critical";
   if (h < 0.6) return "medium";
   return "high";
@@ -256,21 +255,3 @@ TEST_CASE("bad traces are rejected with the field named", "[render]") {
   fs::remove_all(dir);
 }
 
-TEST_CASE("outputs are written whole or not at all", "[render]") {
-  const auto dir = fs::temp_directory_path() / "macdec_render_write";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const auto out = dir / "a.svg";
-  write_file_atomically(out.string(), "first");
-  write_file_atomically(out.string(), "second");
-  std::ifstream in(out);
-  std::stringstream s;
-  s << in.rdbuf();
-  CHECK(s.str() == "second");
-  CHECK_THROWS(write_file_atomically((dir / "missing" / "b.svg").string(), "x"));
-  CHECK_THROWS(write_file_atomically(dir.string(), "x"));
-  std::size_t files = 0;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++files;
-  CHECK(files == 1);  // no temporaries left
-  fs::remove_all(dir);
-}
