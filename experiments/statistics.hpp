@@ -2,6 +2,8 @@
 // Mean, standard deviation, standard error and n of a sample.
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace experiments {
 
 struct Statistic {
@@ -12,5 +14,8 @@ struct Statistic {
 };
 
 Statistic summarize(const std::vector<double>& values);
+
+nlohmann::json to_json(const Statistic& s);  // {"mean", "sd", "se", "n"}
+Statistic statistic_from_json(const nlohmann::json& j);
 
 }  // namespace experiments

@@ -89,12 +89,11 @@ int run_evaluate(const std::vector<std::string>& args) {
     engine::ThreadPool pool(vm["threads"].as<unsigned>());
     const auto r = evaluate_on_policy(scenario, controller_policy_factory(controller), vm["seed"].as<std::uint64_t>(),
                                       vm["onpolicy-episodes"].as<std::size_t>(), pool);
-    auto stat = [](const Statistic& s) { return nlohmann::json{{"mean", s.mean}, {"sd", s.sd}, {"se", s.se}, {"n", s.n}}; };
     out["on_policy"] = {{"scenario", scenario_file},
                         {"seed", vm["seed"].as<std::uint64_t>()},
-                        {"discounted_return", stat(r.discounted_return)},
-                        {"victims_saved", stat(r.saved)},
-                        {"victims_lost", stat(r.lost)}};
+                        {"discounted_return", to_json(r.discounted_return)},
+                        {"victims_saved", to_json(r.saved)},
+                        {"victims_lost", to_json(r.lost)}};
   }
   std::cout << out.dump() << "\n";
   if (vm.count("out")) write_file_atomically(vm["out"].as<std::string>(), out.dump(2) + "\n");

@@ -113,15 +113,11 @@ std::string summary_csv(const std::vector<SummaryRow>& rows, const std::vector<R
   return out.str();
 }
 
-namespace {
-nlohmann::json stat_json(const Statistic& s) { return {{"mean", s.mean}, {"sd", s.sd}, {"se", s.se}, {"n", s.n}}; }
-}  // namespace
-
 nlohmann::json summary_json(const std::vector<SummaryRow>& rows, const std::vector<ReferenceRow>& references) {
   nlohmann::json cells = nlohmann::json::array();
   for (const auto& r : rows) {
     nlohmann::json metrics = nlohmann::json::object();
-    for (const auto& [name, s] : r.metrics) metrics[name] = stat_json(s);
+    for (const auto& [name, s] : r.metrics) metrics[name] = to_json(s);
     cells.push_back({{"algorithm", algorithm_name(r.group.algorithm)},
                      {"rho", r.group.rho},
                      {"K", r.group.K},
@@ -133,9 +129,9 @@ nlohmann::json summary_json(const std::vector<SummaryRow>& rows, const std::vect
   for (const auto& ref : references)
     refs.push_back({{"policy", ref.policy},
                     {"rho", ref.rho},
-                    {"onpolicy_value", stat_json(ref.onpolicy_value)},
-                    {"victims_saved", stat_json(ref.victims_saved)},
-                    {"victims_lost", stat_json(ref.victims_lost)}});
+                    {"onpolicy_value", to_json(ref.onpolicy_value)},
+                    {"victims_saved", to_json(ref.victims_saved)},
+                    {"victims_lost", to_json(ref.victims_lost)}});
   return {{"cells", cells}, {"references", refs}};
 }
 

@@ -172,10 +172,6 @@ CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models:
   return record;
 }
 
-nlohmann::json stat_to_json(const Statistic& s) { return {{"mean", s.mean}, {"sd", s.sd}, {"se", s.se}, {"n", s.n}}; }
-Statistic stat_from_json(const nlohmann::json& j) {
-  return {j.at("mean").get<double>(), j.at("sd").get<double>(), j.at("se").get<double>(), j.at("n").get<int>()};
-}
 
 // The expert's and the behaviour policies' on-policy values, computed once per sweep.
 std::vector<ReferenceRow> reference_rows(const SweepConfig& config, const models::Scenario& scenario,
@@ -184,8 +180,8 @@ std::vector<ReferenceRow> reference_rows(const SweepConfig& config, const models
   std::vector<ReferenceRow> rows;
   if (fs::exists(path)) {
     for (const auto& j : read_json_file(path.string()))
-      rows.push_back({j.at("policy").get<std::string>(), j.at("rho").get<double>(), stat_from_json(j.at("onpolicy_value")),
-                      stat_from_json(j.at("victims_saved")), stat_from_json(j.at("victims_lost"))});
+      rows.push_back({j.at("policy").get<std::string>(), j.at("rho").get<double>(), statistic_from_json(j.at("onpolicy_value")),
+                      statistic_from_json(j.at("victims_saved")), statistic_from_json(j.at("victims_lost"))});
     return rows;
   }
   const std::uint64_t seed = seed_for(config, 0, SeedPurpose::reference);
@@ -200,9 +196,9 @@ std::vector<ReferenceRow> reference_rows(const SweepConfig& config, const models
   for (const auto& r : rows)
     out.push_back({{"policy", r.policy},
                    {"rho", r.rho},
-                   {"onpolicy_value", stat_to_json(r.onpolicy_value)},
-                   {"victims_saved", stat_to_json(r.victims_saved)},
-                   {"victims_lost", stat_to_json(r.victims_lost)}});
+                   {"onpolicy_value", to_json(r.onpolicy_value)},
+                   {"victims_saved", to_json(r.victims_saved)},
+                   {"victims_lost", to_json(r.victims_lost)}});
   write_file_atomically(path.string(), out.dump(2) + "\n");
   return rows;
 }

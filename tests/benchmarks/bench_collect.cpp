@@ -2,6 +2,8 @@
 // (episodes/s), measured in one run; the ratios are what to compare across machines.
 #include <chrono>
 #include <cstdio>
+
+#include "bench_timer.hpp"
 #include <filesystem>
 
 #include "engine/thread_pool.hpp"
@@ -10,12 +12,7 @@
 #include "learning/learning_data.hpp"
 
 namespace {
-template <class F>
-double seconds(F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using bench::seconds;
 }  // namespace
 
 int main(int argc, char** argv) {

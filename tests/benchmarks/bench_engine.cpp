@@ -3,16 +3,13 @@
 #include <chrono>
 #include <cstdio>
 
+#include "bench_timer.hpp"
+
 #include "engine/event_queue.hpp"
 #include "engine/random_stream.hpp"
 
 namespace {
-template <class F>
-double seconds(F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using bench::seconds;
 }  // namespace
 
 int main() {

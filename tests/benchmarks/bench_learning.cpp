@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+
+#include "bench_timer.hpp"
 #include <vector>
 
 #include "learning/e_step.hpp"
@@ -18,12 +20,7 @@ using learning::testing::synthetic_dataset;
 
 namespace {
 
-template <class F>
-double seconds(F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using bench::seconds;
 
 template <class F>
 double best_of(int runs, F&& f) {

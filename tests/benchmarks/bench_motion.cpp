@@ -3,6 +3,8 @@
 // call; absolute numbers on shared machines are noisy.
 #include <chrono>
 #include <cstdio>
+
+#include "bench_timer.hpp"
 #include <vector>
 
 #include "engine/continuous_system.hpp"
@@ -16,12 +18,7 @@
 using namespace models::motion;
 
 namespace {
-template <class F>
-double seconds(F&& f) {
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
+using bench::seconds;
 }  // namespace
 
 int main() {

@@ -10,6 +10,7 @@
 #include "experiments/sweep/summary.hpp"
 #include "experiments/sweep/sweep_config.hpp"
 #include "experiments/sweep/sweep_runner.hpp"
+#include "sweep_fixtures.hpp"
 
 using namespace experiments;
 namespace fs = std::filesystem;
@@ -17,20 +18,8 @@ using nlohmann::json;
 
 namespace {
 
-json tiny_config(const fs::path& out) {
-  json j = json::parse(R"({
-    "name": "tiny",
-    "grid": {"rho": [0.85], "K": [10, 20], "M": [2], "Q": [1, 2]},
-    "algorithms": ["poem", "isem"], "repetitions": 2, "seed": 11,
-    "poem": {"max_iterations": 40},
-    "isem": {"epsilon": 0.05, "t_max": 2},
-    "evaluation": {"eval_min": 10, "test_episodes": 30, "onpolicy_episodes": 30, "reference_episodes": 30},
-    "figures": [{"name": "k", "x": "K", "where": {"Q": 2}}]
-  })");
-  j["scenario"] = std::string(MACDEC_SOURCE_DIR) + "/configs/scenarios/sar.json";
-  j["output_dir"] = out.string();
-  return j;
-}
+using sweep_fixtures::records_without_timings;
+using sweep_fixtures::tiny_config;
 
 fs::path fresh_dir(const std::string& name) {
   const auto dir = fs::temp_directory_path() / ("macdec_sweep_" + name);
@@ -43,15 +32,6 @@ std::string read_text(const fs::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
-}
-
-// Records without their timings, in canonical order.
-std::vector<json> records_without_timings(const fs::path& dir) {
-  RecordStore store((dir / "records.jsonl").string());
-  store.load();
-  std::vector<json> out;
-  for (const auto& [key, r] : store.records()) out.push_back(to_json(r, false));
-  return out;
 }
 
 SweepOutcome run(const json& j, unsigned threads, std::size_t stop_after = 0, bool figures = false) {

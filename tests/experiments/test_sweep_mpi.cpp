@@ -10,6 +10,7 @@
 #include "experiments/sweep/records.hpp"
 #include "experiments/sweep/sweep_config.hpp"
 #include "experiments/sweep/sweep_runner.hpp"
+#include "sweep_fixtures.hpp"
 
 using namespace experiments;
 namespace fs = std::filesystem;
@@ -17,26 +18,7 @@ using nlohmann::json;
 
 namespace {
 
-json tiny(const fs::path& out) {
-  json j = json::parse(R"({
-    "name": "tiny_mpi",
-    "grid": {"rho": [0.85], "K": [10, 20], "M": [2], "Q": [1, 2]},
-    "algorithms": ["poem", "isem"], "repetitions": 2, "seed": 11,
-    "poem": {"max_iterations": 40}, "isem": {"t_max": 2},
-    "evaluation": {"eval_min": 10, "test_episodes": 30, "onpolicy_episodes": 30, "reference_episodes": 30}
-  })");
-  j["scenario"] = std::string(MACDEC_SOURCE_DIR) + "/configs/scenarios/sar.json";
-  j["output_dir"] = out.string();
-  return j;
-}
-
-std::vector<json> records_without_timings(const fs::path& dir) {
-  RecordStore store((dir / "records.jsonl").string());
-  store.load();
-  std::vector<json> out;
-  for (const auto& [key, r] : store.records()) out.push_back(to_json(r, false));
-  return out;
-}
+using sweep_fixtures::records_without_timings;
 
 }  // namespace
 
@@ -49,10 +31,10 @@ TEST_CASE("mpirun -np 3 gives the records and summary of the single-process swee
     SweepOptions options;
     options.threads = 1;
     options.figures = false;
-    run_sweep(parse_sweep_config(tiny(single), "tiny.json"), options);
+    run_sweep(parse_sweep_config(sweep_fixtures::tiny_config(single, "tiny_mpi"), "tiny.json"), options);
   }
   const fs::path config = base / "tiny.json";
-  std::ofstream(config) << tiny(ranks).dump(2);
+  std::ofstream(config) << sweep_fixtures::tiny_config(ranks, "tiny_mpi").dump(2);
   const std::string cmd = "mpirun --allow-run-as-root --oversubscribe -np 3 " + std::string(MACDEC_BINARY) +
                           " sweep " + config.string() + " --threads 1 --no-figures > " + (base / "mpi.log").string() +
                           " 2>&1";
