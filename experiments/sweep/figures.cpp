@@ -113,7 +113,10 @@ FigureFiles draw_figure(const std::vector<SummaryRow>& all_rows, const std::vect
   gp << "# Regenerate with: gnuplot " << stem << ".gp (run inside this folder)\n";
   gp << "set title " << quote(title) << " noenhanced\n";
   gp << "set xlabel " << quote(axis_label(x)) << " noenhanced\n";
-  gp << "set ylabel " << quote(metric == "test_value" ? "test (hold-out) value, eq. 1" : metric) << " noenhanced\n";
+  const std::string ylabel = metric == "test_value"       ? "test (hold-out) value, eq. 1"
+                            : metric == "onpolicy_value" ? "on-policy value (mean discounted return)"
+                                                         : metric;
+  gp << "set ylabel " << quote(ylabel) << " noenhanced\n";
   gp << "set key outside right top noenhanced\nset grid\n";
   if (x == SweepAxis::K || x == SweepAxis::M) gp << "set logscale x 2\n";
   double xmin = 1e300, xmax = -1e300;

@@ -323,7 +323,12 @@ std::vector<ReferenceRow> SweepContext::references() { return reference_rows(con
 
 void SweepContext::finish(const RecordStore& store, bool figures, double wall_seconds, std::size_t cells_run) {
   const auto refs = references();
-  write_outputs(config_, store, refs, figures, timings_json(store, wall_seconds, cells_run, pool_.size()));
+  // A rerun of a complete sweep only redraws the outputs: keep the timings of the real run.
+  const fs::path timings = fs::path(config_.output_dir) / "timings.json";
+  const nlohmann::json times = cells_run == 0 && fs::exists(timings)
+                                   ? read_json_file(timings.string())
+                                   : timings_json(store, wall_seconds, cells_run, pool_.size());
+  write_outputs(config_, store, refs, figures, times);
 }
 
 std::string records_file(const SweepConfig& config, const std::optional<Shard>& shard) {
