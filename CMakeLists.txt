@@ -13,7 +13,14 @@ endif()
 option(MACDEC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MACDEC_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(MACDEC_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+# Shared libraries: robot types register themselves when libmacdec_models is loaded.
+option(BUILD_SHARED_LIBS "Build the macdec libraries as shared libraries" ON)
 option(MACDEC_WITH_MPI "Distribute sweeps over MPI ranks (Open MPI and Boost.MPI)" OFF)
+
+include(GNUInstallDirs)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# Installed programs find the installed libraries next to them.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 # Dependencies: Debian packages only (scripts/install-deps.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -37,6 +44,8 @@ add_subdirectory(engine)
 add_subdirectory(models)
 add_subdirectory(learning)
 add_subdirectory(experiments)
+
+include(cmake/install.cmake)
 
 if(MACDEC_BUILD_TESTS)
   enable_testing()

@@ -7,7 +7,7 @@ add_library(macdec_engine
   thread_pool.cpp
   atomic_file.cpp
 )
-target_include_directories(macdec_engine PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(macdec_engine PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/macdec>)
 target_link_libraries(macdec_engine
   PUBLIC Eigen3::Eigen Boost::headers Threads::Threads
   PRIVATE macdec_warnings)

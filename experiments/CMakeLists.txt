@@ -18,7 +18,7 @@ add_library(macdec_experiments
   render/html_replay.cpp
   render/html_template.cpp
 )
-target_include_directories(macdec_experiments PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(macdec_experiments PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/macdec>)
 target_link_libraries(macdec_experiments
   PUBLIC macdec_models macdec_learning macdec_engine nlohmann_json::nlohmann_json
   PRIVATE macdec_warnings)

@@ -1,6 +1,6 @@
 # learning: Mealy finite-state controllers, datasets of episodes, PoEM, iSEM and off-policy
 # evaluation. Knows episodes, observation and macro-action counts and controllers; never robots.
-add_library(macdec_learning STATIC
+add_library(macdec_learning
   controller.cpp
   controller_io.cpp
   controller_executor.cpp
@@ -12,7 +12,7 @@ add_library(macdec_learning STATIC
   off_policy.cpp
   isem.cpp
 )
-target_include_directories(macdec_learning PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(macdec_learning PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/macdec>)
 target_link_libraries(macdec_learning
   PUBLIC macdec_engine Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE macdec_warnings)

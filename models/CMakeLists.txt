@@ -2,7 +2,7 @@
 # observations, communication, macro-actions, policies).
 add_subdirectory(motion)
 
-add_library(macdec_models STATIC
+add_library(macdec_models
   config_reader.cpp
   scenario.cpp
   observation.cpp
@@ -18,18 +18,18 @@ add_library(macdec_models STATIC
   policies/behaviour_policy.cpp
   policies/builtin_policies.cpp
 )
-target_include_directories(macdec_models PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(macdec_models PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/macdec>)
 target_link_libraries(macdec_models
   PUBLIC macdec_motion macdec_engine nlohmann_json::nlohmann_json
   PRIVATE macdec_warnings)
 
 # Robot types: one source file each in robots/, found by the glob, so adding a type needs no
-# edit anywhere else. Each registers itself with a static RobotTypeRegistrar; a static
-# library would drop such an object file (nothing references it), so the objects are handed
-# to every program that links macdec_models as sources of its own.
+# edit anywhere else. Each registers itself with a static RobotTypeRegistrar when the library
+# is loaded: macdec_models is a shared library (BUILD_SHARED_LIBS, the default), so no object
+# file is dropped for being unreferenced, in this build and for installed consumers alike.
 file(GLOB robot_type_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/robots/*.cpp)
-add_library(macdec_robot_types OBJECT ${robot_type_sources})
-target_include_directories(macdec_robot_types PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(macdec_robot_types PUBLIC macdec_motion macdec_engine nlohmann_json::nlohmann_json
-                      PRIVATE macdec_warnings)
-target_sources(macdec_models INTERFACE $<TARGET_OBJECTS:macdec_robot_types>)
+target_sources(macdec_models PRIVATE ${robot_type_sources})
+get_target_property(models_type macdec_models TYPE)
+if(NOT models_type STREQUAL "SHARED_LIBRARY")
+  message(FATAL_ERROR "macdec_models must be a shared library (BUILD_SHARED_LIBS=ON): its robot types register themselves at load time")
+endif()

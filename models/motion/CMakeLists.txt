@@ -1,6 +1,6 @@
 # models/motion: low-level robot motion (ORCA collision avoidance, Dubins car, near-hover
 # quadrotor, path planning). Domain-free geometry and control, used by the SAR robot types.
-add_library(macdec_motion STATIC
+add_library(macdec_motion
   orca.cpp
   dubins_car.cpp
   path_planner.cpp
