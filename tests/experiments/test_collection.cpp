@@ -16,6 +16,7 @@
 #include "learning/dataset.hpp"
 #include "learning/learning_data.hpp"
 #include "learning/off_policy.hpp"
+#include "learning/poem.hpp"
 #include "models/scenario.hpp"
 #include "models/simulator.hpp"
 
@@ -123,4 +124,27 @@ TEST_CASE("eq. 1 of a controller on its own on-policy data equals its mean disco
   const auto direct = evaluate_on_policy(scenario, controller_policy_factory(controller), req.seed, 200, pool);
   CHECK(value.value == Approx(direct.discounted_return.mean).epsilon(1e-9));
   CHECK(value.effective_sample_size == Approx(200.0).epsilon(1e-9));
+}
+
+TEST_CASE("the PoEM objective never decreases on SAR data from collect", "[collect][poem]") {
+  engine::ThreadPool pool(2);
+  auto req = request(150);
+  req.rho = 0.5;
+  const auto data = learning::prepare(collect_dataset(req, pool));
+  for (int nodes : {1, 3}) {
+    std::vector<learning::ControllerShape> shapes;
+    for (std::size_t n = 0; n < data.observations.size(); ++n)
+      shapes.push_back({nodes, data.observations[n], data.actions[n]});
+    engine::RandomStream stream(17, {static_cast<std::uint64_t>(nodes)});
+    learning::PoemConfig config;
+    config.max_iterations = 60;
+    const auto result = learning::run_poem(data, learning::sample_joint_controller(shapes, stream), config, pool);
+    REQUIRE(result.log_objective.size() >= 3u);
+    for (std::size_t i = 1; i < result.log_objective.size(); ++i) {
+      CAPTURE(nodes, i, result.log_objective[i - 1], result.log_objective[i]);
+      CHECK(std::isfinite(result.log_objective[i]));
+      // Monotone up to rounding of the log (relative 1e-12).
+      CHECK(result.log_objective[i] >= result.log_objective[i - 1] - 1e-12 * std::abs(result.log_objective[i - 1]));
+    }
+  }
 }
