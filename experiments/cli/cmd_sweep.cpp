@@ -21,7 +21,9 @@ int run_sweep_command(const std::vector<std::string>& args) {
       "threads shared by cells and iSEM slots")("stop-after", po::value<std::size_t>()->default_value(0),
                                                 "stop after this many new records (0: run to the end)")(
       "shard", po::value<std::string>(), "run only shard I of N (I/N, 0 <= I < N) into its own record file")(
-      "merge", "combine the shard record files into the final outputs")("no-figures", "skip the gnuplot figures");
+      "merge", "combine the shard record files into the final outputs")(
+      "output-dir", po::value<std::string>(), "write into this folder instead of the config's output_dir")(
+      "no-figures", "skip the gnuplot figures");
   po::positional_options_description positional;
   positional.add("config", 1);
   po::variables_map vm;

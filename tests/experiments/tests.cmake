@@ -1,8 +1,9 @@
 macdec_add_tests(experiments_tests
-  SOURCES experiments/test_sweep_config.cpp experiments/test_records_summary.cpp experiments/test_sweep.cpp experiments/test_collection.cpp experiments/test_render.cpp
+  SOURCES experiments/test_sweep_config.cpp experiments/test_records_summary.cpp experiments/test_sweep.cpp experiments/test_collection.cpp experiments/test_render.cpp experiments/test_cli.cpp
   LIBS macdec_experiments)
+# The command-line tests run the real program.
+target_compile_definitions(experiments_tests PRIVATE MACDEC_BINARY="$<TARGET_FILE:macdec>")
+add_dependencies(experiments_tests macdec)
 if(MACDEC_WITH_MPI)
   target_sources(experiments_tests PRIVATE experiments/test_sweep_mpi.cpp)
-  target_compile_definitions(experiments_tests PRIVATE MACDEC_BINARY="$<TARGET_FILE:macdec>")
-  add_dependencies(experiments_tests macdec)
 endif()
