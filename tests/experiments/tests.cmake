@@ -7,3 +7,5 @@ add_dependencies(experiments_tests macdec)
 if(MACDEC_WITH_MPI)
   target_sources(experiments_tests PRIVATE experiments/test_sweep_mpi.cpp)
 endif()
+# GCC 12 gives a false maybe-uninitialized warning inside <regex> in the sanitizer build.
+set_source_files_properties(experiments/test_render.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
