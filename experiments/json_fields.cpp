@@ -154,8 +154,6 @@ std::vector<std::string> JsonFields::choices(const char* key, std::initializer_l
   return out;
 }
 
-bool JsonFields::has_object(const char* key) const { return has(key); }
-
 JsonFields JsonFields::object(const char* key) const { return JsonFields(at(key), file_, key_path(key)); }
 
 nlohmann::json read_json_file(const std::string& file) {

@@ -38,7 +38,6 @@ class JsonFields {
   std::vector<std::int64_t> integers(const char* key, std::int64_t lo, std::int64_t hi) const;
   std::vector<std::string> choices(const char* key, std::initializer_list<const char*> allowed) const;
   JsonFields object(const char* key) const;
-  bool has_object(const char* key) const;
 
   [[noreturn]] void fail(const std::string& key, const std::string& expected) const;
   std::string key_path(const std::string& key) const;

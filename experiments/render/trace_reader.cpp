@@ -1,5 +1,7 @@
 #include "experiments/render/trace_reader.hpp"
 
+#include "models/motion/geometry.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -103,13 +105,6 @@ VictimStatus parse_status(const Field& f) {
   if (s == "delivered") return VictimStatus::delivered;
   if (s == "dead") return VictimStatus::dead;
   f.fail("expected waiting, carried, delivered or dead, got \"" + s + "\"");
-}
-
-double wrap(double a) {
-  const double two_pi = 2 * std::numbers::pi;
-  a = std::fmod(a + std::numbers::pi, two_pi);
-  if (a < 0) a += two_pi;
-  return a - std::numbers::pi;
 }
 
 }  // namespace
@@ -333,7 +328,7 @@ Frame frame_at(const Trace& tr, double t) {
       const RobotState& q = b->robots[r];
       f.robots[r].x = p.x + alpha * (q.x - p.x);
       f.robots[r].y = p.y + alpha * (q.y - p.y);
-      f.robots[r].heading = wrap(p.heading + alpha * wrap(q.heading - p.heading));
+      f.robots[r].heading = models::motion::wrap_angle(p.heading + alpha * models::motion::wrap_angle(q.heading - p.heading));
     }
   }
 
