@@ -17,6 +17,7 @@ add_library(macdec_experiments
   sweep/figures.cpp
   sweep/data_cache.cpp
   sweep/cell_runner.cpp
+  sweep/on_policy_memo.cpp
   sweep/sweep_runner.cpp
   sweep/output_folder.cpp
   render/trace_reader.cpp

@@ -87,7 +87,8 @@ IsemResult run_isem(const LearningData& train, const LearningData& eval, std::sp
       engine::RandomStream stream = isem_slot_stream(config.seed, i, t);
       JointController start = restrict ? sample_restricted_joint_controller(shapes, restrictions, stream)
                                        : sample_joint_controller(shapes, stream);
-      PoemResult poem = run_poem(train, std::move(start), poem_config, pool);
+      const auto run = [&] { return run_poem(train, std::move(start), poem_config, pool); };
+      PoemResult poem = config.share_run ? config.share_run(i, t, run) : run();
       const auto ui = static_cast<std::size_t>(i);
       theta[ui] = std::move(poem.controller);
       poem.controller = {};

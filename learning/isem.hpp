@@ -54,6 +54,10 @@ struct IsemConfig {
   // Empty: the paper's eq. 1 on D_eval (of the executed controller when restricting).
   SlotScorer score;
   PoemConfig poem;
+  // Wraps each slot's PoEM run: must return run()'s result, but may take it from an identical
+  // earlier run. A sweep shares slot 0 of iteration 1 (PoEM's run: the same data, start and
+  // settings) between its PoEM and iSEM cells. Empty: run() directly. Called concurrently.
+  std::function<PoemResult(int slot, int iteration, const std::function<PoemResult()>& run)> share_run;
 };
 
 struct IsemSlotRun {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -28,7 +30,8 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 learning::JointController learn(const SweepConfig& config, const CellKey& key, const models::Scenario& scenario,
-                                const PreparedData& data, engine::ThreadPool& pool, CellMetrics& m) {
+                                const PreparedData& data, SharedRuns& shared, engine::ThreadPool& pool,
+                                CellMetrics& m) {
   if (key.algorithm == Algorithm::frequency) {
     m.poem_runs = 0;
     return learning::frequency_controller(data.train, data.train.valid);
@@ -45,6 +48,10 @@ learning::JointController learn(const SweepConfig& config, const CellKey& key, c
                            seed_for(config, key.repetition, SeedPurpose::rollouts),
                            static_cast<std::size_t>(config.isem.rollout_episodes), pool);
   isem.poem = poem_config(config.poem);
+  isem.share_run = [&shared, &key](int slot, int iteration, const std::function<learning::PoemResult()>& run) {
+    if (slot != 0 || iteration != 1) return run();
+    return shared.first_run.get(FirstRunKey(key.rho, key.repetition, key.K, key.Q), run);
+  };
   const int nodes[] = {key.Q};
   const learning::IsemResult result = learning::run_isem(data.train, data.eval, nodes, isem, pool);
   for (const auto& it : result.iterations) {
@@ -76,6 +83,14 @@ learning::PoemConfig poem_config(const PoemSettings& settings) {
   return p;
 }
 
+FirstRunKey::FirstRunKey(double rho_, int repetition_, int K_, int Q_)
+    : rho(rho_), repetition(repetition_), K(K_), Q(Q_) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &rho, sizeof bits);
+  digest = bits;
+  for (const int v : {repetition, K, Q}) digest = digest * 0x100000001b3ULL ^ static_cast<std::uint64_t>(v);
+}
+
 std::optional<CellKey> same_record_as(const SweepConfig& config, const CellKey& key) {
   if (key.algorithm != Algorithm::isem || key.M != learning::poem_slots) return std::nullopt;
   if (std::find(config.algorithms.begin(), config.algorithms.end(), Algorithm::poem) == config.algorithms.end())
@@ -92,7 +107,7 @@ CellRecord alias_record(const CellRecord& source, const CellKey& key) {
 }
 
 CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models::Scenario& scenario, DataCache& cache,
-                    engine::ThreadPool& pool) {
+                    SharedRuns& shared, engine::ThreadPool& pool) {
   CellRecord record;
   record.key = key;
   auto& m = record.metrics;
@@ -101,7 +116,7 @@ CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models:
 
   const auto t_learn = Clock::now();
   const auto prepared = cache.prepared(key.rho, key.repetition, key.K);
-  const learning::JointController best = learn(config, key, scenario, *prepared, pool, m);
+  const learning::JointController best = learn(config, key, scenario, *prepared, shared, pool, m);
   m.learn_seconds = seconds_since(t_learn);
 
   const auto t_eval = Clock::now();
@@ -118,10 +133,13 @@ CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models:
         e.defined ? e.value : std::nan(""), e.log_abs_value, e.sign, e.effective_sample_size, e.largest_episode_share};
   if (key.algorithm == Algorithm::frequency) m.eval_value = learning::evaluate_off_policy(prepared->eval, executed).value;
 
+  // The learned controller is simulated (the executor applies the initiation sets itself).
   const auto controller = std::make_shared<const learning::JointController>(best);
-  const auto on = evaluate_on_policy(scenario, controller_policy_factory(controller),
-                                     seed_for(config, key.repetition, SeedPurpose::onpolicy),
-                                     static_cast<std::size_t>(config.evaluation.onpolicy_episodes), pool);
+  const std::uint64_t seed = seed_for(config, key.repetition, SeedPurpose::onpolicy);
+  const auto episodes = static_cast<std::size_t>(config.evaluation.onpolicy_episodes);
+  const auto on = shared.onpolicy.get(best, seed, episodes, [&] {
+    return evaluate_on_policy(scenario, controller_policy_factory(controller), seed, episodes, pool);
+  });
   m.onpolicy_value = on.discounted_return.mean;
   m.onpolicy_se = on.discounted_return.se;
   m.victims_saved = on.saved.mean;

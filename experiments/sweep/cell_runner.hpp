@@ -5,6 +5,7 @@
 // with every configured estimator, and on-policy in the simulator. Thread-safe.
 #include "engine/thread_pool.hpp"
 #include "experiments/sweep/data_cache.hpp"
+#include "experiments/sweep/on_policy_memo.hpp"
 #include "experiments/sweep/records.hpp"
 #include "experiments/sweep/sweep_config.hpp"
 #include "learning/poem.hpp"
@@ -23,7 +24,26 @@ std::optional<CellKey> same_record_as(const SweepConfig& config, const CellKey& 
 // `source`'s record under `key` (metrics and timings as they are: the same work).
 CellRecord alias_record(const CellRecord& source, const CellKey& key);
 
+// The first PoEM run of a (rho, repetition, K, |Q_n|): slot 0 of iSEM's iteration 1 starts from
+// the same sample in PoEM and in every iSEM cell of it.
+struct FirstRunKey {
+  std::uint64_t digest = 0;  // of the rest
+  double rho = 0.0;
+  int repetition = 0, K = 0, Q = 0;
+  FirstRunKey(double rho, int repetition, int K, int Q);
+  bool operator==(const FirstRunKey&) const = default;
+};
+
+// What the cells of one sweep run share besides their data: the on-policy evaluation of a
+// controller that another cell learned too, and the first PoEM run. No output depends on them,
+// only the time (tests/experiments/test_shared_runs.cpp).
+struct SharedRuns {
+  explicit SharedRuns(std::size_t capacity) : onpolicy(capacity), first_run(capacity) {}
+  OnPolicyMemo onpolicy;
+  ResultMemo<FirstRunKey, learning::PoemResult> first_run;
+};
+
 CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models::Scenario& scenario, DataCache& cache,
-                    engine::ThreadPool& pool);
+                    SharedRuns& shared, engine::ThreadPool& pool);
 
 }  // namespace experiments

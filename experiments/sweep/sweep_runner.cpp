@@ -179,12 +179,13 @@ std::vector<std::string> sweep_output_files(const SweepConfig& config) {
   return files;
 }
 
-SweepContext::SweepContext(const SweepConfig& config, unsigned threads)
+SweepContext::SweepContext(const SweepConfig& config, unsigned threads, std::size_t shared_runs)
     : config_(config),
       scenario_(models::load_scenario(config.scenario)),
       hash_(experiments::scenario_hash(config.scenario)),
       pool_(std::max(1u, threads)),
-      cache_(std::make_unique<DataCache>(config_, scenario_, hash_, pool_)) {
+      cache_(std::make_unique<DataCache>(config_, scenario_, hash_, pool_)),
+      shared_(std::make_unique<SharedRuns>(shared_runs)) {
   // Everything that can be refused is checked before anything is written.
   require_victims(scenario_);
   check_sweep_memory(config_, scenario_);
@@ -193,7 +194,7 @@ SweepContext::SweepContext(const SweepConfig& config, unsigned threads)
 
 SweepContext::~SweepContext() = default;
 
-CellRecord SweepContext::run(const CellKey& key) { return run_cell(config_, key, scenario_, *cache_, pool_); }
+CellRecord SweepContext::run(const CellKey& key) { return run_cell(config_, key, scenario_, *cache_, *shared_, pool_); }
 
 std::vector<ReferenceRow> SweepContext::references() { return reference_rows(config_, scenario_, pool_); }
 
@@ -227,7 +228,7 @@ SweepOutcome run_sweep(const SweepConfig& config, const SweepOptions& options) {
   if (options.shard && !(options.shard->count >= 1 && options.shard->index >= 0 && options.shard->index < options.shard->count))
     throw std::invalid_argument("shard " + std::to_string(options.shard->index) + "/" +
                                 std::to_string(options.shard->count) + ": expected 0 <= I < N");
-  SweepContext context(config, options.threads);  // validates, then claims the folder
+  SweepContext context(config, options.threads, options.shared_runs);  // validates, then claims the folder
   const FolderLock lock(records_file(config, options.shard) + ".lock");
   remove_stale_temporaries(config.output_dir);
 
@@ -283,6 +284,12 @@ SweepOutcome run_sweep(const SweepConfig& config, const SweepOptions& options) {
     }
   }
   outcome.run = written.load();
+  outcome.onpolicy_reused = context.shared().onpolicy.reused();
+  outcome.first_runs_reused = context.shared().first_run.reused();
+  if (options.log && outcome.run > 0)
+    *options.log << config.name << ": taken from other cells of this run: " << outcome.onpolicy_reused
+                 << " on-policy evaluations (the same controller), " << outcome.first_runs_reused
+                 << " first PoEM runs (the same start)\n";
   const bool all_in = store.records().size() >= cells.size();
   // A shard writes only its records; `merge_sweep` writes the outputs.
   outcome.complete = all_in && !options.shard;
@@ -316,7 +323,7 @@ SweepOutcome merge_sweep(const SweepConfig& config, const SweepOptions& options)
       throw std::runtime_error(config.output_dir + ": shard " + std::to_string(i) + "/" + std::to_string(count) +
                                " is missing (" + records_file(config, Shard{i, count}) + ")");
 
-  SweepContext context(config, options.threads);
+  SweepContext context(config, options.threads, options.shared_runs);
   const FolderLock lock(records_file(config, std::nullopt) + ".lock");
   const auto cells = enumerate_cells(config);
   RecordStore merged(records_file(config, std::nullopt));

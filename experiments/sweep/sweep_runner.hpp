@@ -26,6 +26,10 @@ struct Shard {
   int count = 1;
 };
 
+// Entries kept of each kind of shared result by default (SharedRuns): the cells that can share
+// one are enumerated next to each other, so a few dozen suffice.
+inline constexpr std::size_t kSharedRunEntries = 64;
+
 struct SweepOptions {
   unsigned threads = 1;
   std::optional<Shard> shard;
@@ -36,6 +40,9 @@ struct SweepOptions {
   // Output folders of other sweeps of the same experiment whose records of this sweep's cells
   // are taken instead of computed again (reusable_records in output_folder.hpp).
   std::vector<std::string> reuse_from;
+  // How many on-policy evaluations and first PoEM runs to keep for the cells that need the same
+  // one (SharedRuns; 0 keeps none). No output depends on it, only the time.
+  std::size_t shared_runs = kSharedRunEntries;
   std::ostream* log = nullptr;  // progress and notes (nullptr: silent)
   int terminal = -1;            // progress display: -1 auto, 0 plain lines, 1 bar
 };
@@ -45,6 +52,8 @@ struct SweepOutcome {
   std::size_t already_done = 0;    // found in the records at the start
   std::size_t run = 0;             // recorded by this call
   bool complete = false;           // every record is in and the outputs are written
+  std::size_t onpolicy_reused = 0; // on-policy evaluations taken from another cell (SharedRuns)
+  std::size_t first_runs_reused = 0;  // first PoEM runs taken from another cell (SharedRuns)
 };
 
 // Throws engine::InputError when the output folder holds a different config, std::runtime_error on
@@ -60,13 +69,14 @@ std::string records_file(const SweepConfig& config, const std::optional<Shard>& 
 std::vector<CellKey> shard_cells(const std::vector<CellKey>& cells, const std::optional<Shard>& shard);
 
 class DataCache;
+struct SharedRuns;
 
 // What every way of running a sweep shares (single process, shards, MPI ranks): the loaded
-// scenario, the dataset cache and the thread pool. Constructing it validates the scenario and
+// scenario, the dataset cache, the on-policy memo and the thread pool. Constructing it validates the scenario and
 // claims the output folder (refusing one that holds another config).
 class SweepContext {
  public:
-  SweepContext(const SweepConfig& config, unsigned threads);
+  SweepContext(const SweepConfig& config, unsigned threads, std::size_t shared_runs = kSharedRunEntries);
   ~SweepContext();
   // Generates or reuses the cell's datasets, learns, evaluates; thread-safe.
   CellRecord run(const CellKey& key);
@@ -74,6 +84,7 @@ class SweepContext {
   // Writes records (sorted), summary, claims, figures, report and timings.
   void finish(const RecordStore& store, bool figures, double wall_seconds, std::size_t cells_run);
   engine::ThreadPool& pool() { return pool_; }
+  const SharedRuns& shared() const { return *shared_; }
   const SweepConfig& config() const { return config_; }
   const std::string& scenario_hash() const { return hash_; }
 
@@ -83,6 +94,7 @@ class SweepContext {
   std::string hash_;
   engine::ThreadPool pool_;
   std::unique_ptr<DataCache> cache_;
+  std::unique_ptr<SharedRuns> shared_;
 };
 
 // The files a complete sweep writes in its output folder.

@@ -202,7 +202,7 @@ TEST_CASE("iSEM with M = 1 is copied from the PoEM cell, and the copy equals run
   const auto direct_dir = fresh_dir("alias_direct");
   direct_config["output_dir"] = direct_dir.string();
   const SweepConfig parsed = parse_sweep_config(direct_config, "tiny.json");
-  SweepContext context(parsed, 2);
+  SweepContext context(parsed, 2, 0);  // no on-policy memo: every cell really runs
   int compared = 0;
   for (const auto& [key, r] : store.records()) {
     if (key.algorithm != Algorithm::isem || key.M != 1) continue;

@@ -1,0 +1,87 @@
+#pragma once
+// Results a sweep run has already computed, by exact key, for cells that need the same
+// computation: one caller computes, a concurrent caller with an equal key waits for it, later
+// ones take the kept value. At most `capacity` entries are kept, the oldest dropped first; a
+// miss only computes the same value again, so whatever the capacity, the outputs are the same.
+// The computation runs on the caller's thread and, through the pool, only on loops of its own
+// (a pool caller runs items of its own loop only), so a waiting caller cannot deadlock it as
+// long as compute() never waits for an entry of the same memo.
+//
+// Key: equality comparable; `Key::digest` (a hash) is compared first, so an entry that cannot
+// match costs one integer comparison.
+#include <algorithm>
+#include <cstddef>
+#include <deque>
+#include <exception>
+#include <future>
+#include <memory>
+#include <mutex>
+
+namespace experiments {
+
+template <class Key, class Value>
+class ResultMemo {
+ public:
+  explicit ResultMemo(std::size_t capacity) : capacity_(capacity) {}
+
+  // compute()'s value for `key`, or the kept one. An exception of compute() reaches every
+  // caller waiting for it and is not kept.
+  template <class Compute>
+  Value get(const Key& key, Compute&& compute) {
+    if (capacity_ == 0) {
+      count(computed_);
+      return compute();
+    }
+    std::promise<Value> promise;
+    std::shared_ptr<const Entry> mine;
+    {
+      std::unique_lock lock(mutex_);
+      for (const auto& e : entries_)
+        if (e->key.digest == key.digest && e->key == key) {
+          ++reused_;
+          const std::shared_future<Value> kept = e->value;
+          lock.unlock();
+          return kept.get();  // waits while the first caller still computes
+        }
+      auto entry = std::make_shared<Entry>(Entry{key, promise.get_future().share()});
+      mine = entry;
+      entries_.push_back(std::move(entry));
+      while (entries_.size() > capacity_) entries_.pop_front();  // a waiter holds its own future
+      ++computed_;
+    }
+    try {
+      Value v = compute();
+      promise.set_value(v);
+      return v;
+    } catch (...) {
+      promise.set_exception(std::current_exception());
+      std::lock_guard lock(mutex_);
+      entries_.erase(std::remove(entries_.begin(), entries_.end(), mine), entries_.end());
+      throw;
+    }
+  }
+
+  std::size_t computed() const { return read(computed_); }  // calls that ran compute()
+  std::size_t reused() const { return read(reused_); }      // calls answered from an entry
+
+ private:
+  struct Entry {
+    Key key;
+    std::shared_future<Value> value;
+  };
+  void count(std::size_t& n) {
+    std::lock_guard lock(mutex_);
+    ++n;
+  }
+  std::size_t read(const std::size_t& n) const {
+    std::lock_guard lock(mutex_);
+    return n;
+  }
+
+  std::size_t capacity_;
+  mutable std::mutex mutex_;
+  std::deque<std::shared_ptr<const Entry>> entries_;  // oldest first
+  std::size_t computed_ = 0, reused_ = 0;
+};
+
+}  // namespace experiments
