@@ -74,10 +74,7 @@ std::string first_difference(const json& a, const json& b, const std::string& pa
   return a == b ? std::string() : (path.empty() ? std::string("(top level)") : path);
 }
 
-}  // namespace
-
-std::map<CellKey, CellRecord> reusable_records(const SweepConfig& config, const std::string& scenario_hash,
-                                               const fs::path& other) {
+void require_same_experiment(const SweepConfig& config, const std::string& scenario_hash, const fs::path& other) {
   const fs::path stored = other / "experiment.json";
   if (!fs::is_regular_file(stored))
     throw engine::InputError(other.string(), "", "--reuse-from: not a sweep's output folder (no experiment.json)");
@@ -93,7 +90,22 @@ std::map<CellKey, CellRecord> reusable_records(const SweepConfig& config, const 
   if (theirs != ours)
     throw engine::InputError(stored.string(), first_difference(theirs, ours),
                              "--reuse-from: its records are of another experiment (this field differs)");
+}
+
+}  // namespace
+
+std::map<CellKey, CellRecord> reusable_records(const SweepConfig& config, const std::string& scenario_hash,
+                                               const fs::path& other) {
+  require_same_experiment(config, scenario_hash, other);
   return read_record_file((other / "records.jsonl").string());
+}
+
+std::vector<ReferenceRow> reusable_references(const SweepConfig& config, const std::string& scenario_hash,
+                                              const fs::path& other) {
+  require_same_experiment(config, scenario_hash, other);
+  const fs::path file = other / "references.json";
+  if (!fs::exists(file)) return {};
+  return read_references_file(file.string());
 }
 
 void claim_output_folder(const SweepConfig& config, const std::string& scenario_hash) {

@@ -47,6 +47,10 @@ nlohmann::json experiment_identity(const SweepConfig& config, const std::string&
 // difference, or a folder that holds no experiment.json. Reads only; never writes there.
 std::map<CellKey, CellRecord> reusable_records(const SweepConfig& config, const std::string& scenario_hash,
                                                const std::filesystem::path& other);
+// The reference-policy rows of such a folder (the same checks; none when it has no
+// references.json yet). The same experiment has the same reference seed and episode count.
+std::vector<ReferenceRow> reusable_references(const SweepConfig& config, const std::string& scenario_hash,
+                                              const std::filesystem::path& other);
 
 // Refuses a folder that holds another experiment (engine::InputError naming the difference);
 // otherwise writes config.json, experiment.json and version.json.

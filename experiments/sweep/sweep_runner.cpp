@@ -37,13 +37,16 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 
 // The expert's and the behaviour policies' on-policy values, computed once per sweep.
 std::vector<ReferenceRow> reference_rows(const SweepConfig& config, const models::Scenario& scenario,
-                                         engine::ThreadPool& pool) {
+                                         const std::vector<ReferenceRow>& reusable, engine::ThreadPool& pool) {
   const fs::path path = fs::path(config.output_dir) / "references.json";
   std::vector<ReferenceRow> rows;
   if (fs::exists(path)) return read_references_file(path.string());
   const std::uint64_t seed = seed_for(config, 0, SeedPurpose::reference);
   const auto episodes = static_cast<std::size_t>(config.evaluation.reference_episodes);
   auto row = [&](const std::string& policy, double rho) {
+    // The same experiment (reusable_references) ran it with the same seed and episode count.
+    for (const ReferenceRow& r : reusable)
+      if (r.policy == policy && r.rho == rho) return r;
     const auto r = evaluate_on_policy(scenario, models::builtin_policy_factory(policy, scenario, rho), seed, episodes, pool);
     return ReferenceRow{policy, rho, r.discounted_return, r.saved, r.lost};
   };
@@ -196,7 +199,7 @@ SweepContext::~SweepContext() = default;
 
 CellRecord SweepContext::run(const CellKey& key) { return run_cell(config_, key, scenario_, *cache_, *shared_, pool_); }
 
-std::vector<ReferenceRow> SweepContext::references() { return reference_rows(config_, scenario_, pool_); }
+std::vector<ReferenceRow> SweepContext::references() { return reference_rows(config_, scenario_, reusable_references_, pool_); }
 
 void SweepContext::finish(const RecordStore& store, bool figures, double wall_seconds, std::size_t cells_run) {
   const auto refs = references();
@@ -244,6 +247,7 @@ SweepOutcome run_sweep(const SweepConfig& config, const SweepOptions& options) {
         store.append(record);
         ++reused;
       }
+  for (const auto& other : options.reuse_from) context.reuse_references(reusable_references(config, context.scenario_hash(), other));
   if (!options.reuse_from.empty() && options.log)
     *options.log << config.name << ": " << reused << " records taken from --reuse-from folders\n";
   // Cells whose record is another cell's of this run (same_record_as) are copied after it ran.

@@ -80,7 +80,12 @@ class SweepContext {
   ~SweepContext();
   // Generates or reuses the cell's datasets, learns, evaluates; thread-safe.
   CellRecord run(const CellKey& key);
+  // The reference-policy rows: this folder's references.json, else computed (taking the rows
+  // given to reuse_references) and written there.
   std::vector<ReferenceRow> references();
+  void reuse_references(const std::vector<ReferenceRow>& rows) {
+    reusable_references_.insert(reusable_references_.end(), rows.begin(), rows.end());
+  }
   // Writes records (sorted), summary, claims, figures, report and timings.
   void finish(const RecordStore& store, bool figures, double wall_seconds, std::size_t cells_run);
   engine::ThreadPool& pool() { return pool_; }
@@ -95,6 +100,7 @@ class SweepContext {
   engine::ThreadPool pool_;
   std::unique_ptr<DataCache> cache_;
   std::unique_ptr<SharedRuns> shared_;
+  std::vector<ReferenceRow> reusable_references_;  // from --reuse-from folders
 };
 
 // The files a complete sweep writes in its output folder.

@@ -223,6 +223,12 @@ TEST_CASE("sweep --reuse-from takes another sweep's records of the same experime
   // A partial last line in A (as a killed writer leaves it) must stay: B only reads A.
   { std::ofstream(a_dir / "records.jsonl", std::ios::app) << "{\"K\": 20, \"partial"; }
   const std::string a_text = read_text(a_dir / "records.jsonl");
+  // A's reference rows are taken too, not simulated again: mark one, and B must show the mark.
+  json refs = json::parse(read_text(a_dir / "references.json"));
+  REQUIRE(refs.size() == 2u);  // the expert, the behaviour policy at rho = 0.85
+  refs[1]["onpolicy_value"]["mean"] = 123.5;
+  { std::ofstream(a_dir / "references.json") << refs.dump(2) << "\n"; }
+  const std::string a_refs = read_text(a_dir / "references.json");
 
   json b = tiny_config(b_dir, "tiny_b");  // another name, a smaller grid: the same experiment
   b["grid"]["K"] = {20};
@@ -235,6 +241,8 @@ TEST_CASE("sweep --reuse-from takes another sweep's records of the same experime
   CHECK(outcome.complete);
   CHECK(outcome.run == 0);  // every cell was taken
   CHECK(read_text(a_dir / "records.jsonl") == a_text);
+  CHECK(read_text(a_dir / "references.json") == a_refs);
+  CHECK(json::parse(read_text(b_dir / "references.json")) == refs);
   RecordStore b_store((b_dir / "records.jsonl").string());
   b_store.load();
   const auto a_records = read_record_file((a_dir / "records.jsonl").string());
