@@ -186,14 +186,22 @@ int main(int argc, char** argv) {
     for (unsigned threads : {1u, 2u}) {
       EStep e_step(d, d.shapes(std::vector<int>{10}), 8);
       engine::ThreadPool pool(threads);
-      const double t = best_of(5, [&] { e_step.run(jc, pool); });
-      std::printf("   %u thread(s): %8.3f ms per E-step, %.2f GFLOP/s (%.3g flop per E-step)\n", threads, t * 1e3,
-                  e_step.flops() / t * 1e-9, e_step.flops());
+      // Warm-up: the first E-steps touch fresh memory and run before the clock has ramped up.
+      for (int i = 0; i < 3; ++i) e_step.run(jc, pool);
+      // Best and median of 11 (the median says how much the machine's other load moved it).
+      std::vector<double> wall(11);
+      for (double& t : wall) t = seconds([&] { e_step.run(jc, pool); });
+      std::sort(wall.begin(), wall.end());
+      std::printf("   %u thread(s): %8.3f ms per E-step, %.2f GFLOP/s wall time (best of 11; median %.2f) (%.3g flop per "
+                  "E-step)\n",
+                  threads, wall[0] * 1e3, e_step.flops() / wall[0] * 1e-9, e_step.flops() / wall[5] * 1e-9,
+                  e_step.flops());
       if (threads == 1) {  // the pool of 1 runs on this thread, so its CPU time is the E-step's
-        double cpu = 1e300;
-        for (int i = 0; i < 5; ++i) cpu = std::min(cpu, thread_cpu_seconds([&] { e_step.run(jc, pool); }));
-        std::printf("   1 thread, thread CPU time: %8.3f ms per E-step, %.2f GFLOP/s\n", cpu * 1e3,
-                    e_step.flops() / cpu * 1e-9);
+        std::vector<double> cpu(11);
+        for (double& t : cpu) t = thread_cpu_seconds([&] { e_step.run(jc, pool); });
+        std::sort(cpu.begin(), cpu.end());
+        std::printf("   1 thread, thread CPU time: %8.3f ms per E-step, %.2f GFLOP/s (best of 11; median %.2f)\n",
+                    cpu[0] * 1e3, e_step.flops() / cpu[0] * 1e-9, e_step.flops() / cpu[5] * 1e-9);
       }
     }
   }
