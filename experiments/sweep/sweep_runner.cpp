@@ -197,6 +197,12 @@ SweepContext::SweepContext(const SweepConfig& config, unsigned threads, std::siz
 
 SweepContext::~SweepContext() = default;
 
+void SweepContext::prefetch(const std::vector<CellKey>& cells) {
+  std::set<std::pair<int, double>> done;  // (repetition, rho): the order cells are enumerated in
+  for (const CellKey& c : cells)
+    if (done.insert({c.repetition, c.rho}).second) cache_->get(c.rho, c.repetition);
+}
+
 CellRecord SweepContext::run(const CellKey& key) { return run_cell(config_, key, scenario_, *cache_, *shared_, pool_); }
 
 std::vector<ReferenceRow> SweepContext::references() { return reference_rows(config_, scenario_, reusable_references_, pool_); }
@@ -270,6 +276,7 @@ SweepOutcome run_sweep(const SweepConfig& config, const SweepOptions& options) {
   {
     Progress progress(config.name + " cells", cells.size(), log, options.log ? options.terminal : 0);
     progress.update(outcome.already_done);
+    context.prefetch(pending);
     context.pool().parallel_for(pending.size(), [&](std::size_t i) {
       if (stop.load()) return;
       const CellRecord record = context.run(pending[i]);
