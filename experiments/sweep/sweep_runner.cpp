@@ -197,10 +197,16 @@ SweepContext::SweepContext(const SweepConfig& config, unsigned threads, std::siz
 
 SweepContext::~SweepContext() = default;
 
-void SweepContext::prefetch(const std::vector<CellKey>& cells) {
-  std::set<std::pair<int, double>> done;  // (repetition, rho): the order cells are enumerated in
+std::size_t SweepContext::prefetch(const std::vector<CellKey>& cells, std::ostream& log) {
+  std::vector<std::pair<double, int>> pairs;  // (rho, repetition), in the cells' order
   for (const CellKey& c : cells)
-    if (done.insert({c.repetition, c.rho}).second) cache_->get(c.rho, c.repetition);
+    if (std::find(pairs.begin(), pairs.end(), std::make_pair(c.rho, c.repetition)) == pairs.end())
+      pairs.emplace_back(c.rho, c.repetition);
+  if (!pairs.empty())
+    log << config_.name << ": collecting or loading the datasets of " << pairs.size()
+        << " (rho, repetition) pairs before the cells start\n";
+  for (const auto& [rho, repetition] : pairs) cache_->get(rho, repetition);
+  return pairs.size();
 }
 
 CellRecord SweepContext::run(const CellKey& key) { return run_cell(config_, key, scenario_, *cache_, *shared_, pool_); }
@@ -273,10 +279,10 @@ SweepOutcome run_sweep(const SweepConfig& config, const SweepOptions& options) {
   std::mutex store_mutex;
   std::atomic<std::size_t> written{0};
   std::atomic<bool> stop{false};
+  context.prefetch(pending, log);
   {
     Progress progress(config.name + " cells", cells.size(), log, options.log ? options.terminal : 0);
     progress.update(outcome.already_done);
-    context.prefetch(pending);
     context.pool().parallel_for(pending.size(), [&](std::size_t i) {
       if (stop.load()) return;
       const CellRecord record = context.run(pending[i]);
