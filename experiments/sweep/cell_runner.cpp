@@ -48,9 +48,12 @@ learning::JointController learn(const SweepConfig& config, const CellKey& key, c
                            seed_for(config, key.repetition, SeedPurpose::rollouts),
                            static_cast<std::size_t>(config.isem.rollout_episodes), pool);
   isem.poem = poem_config(config.poem);
-  isem.share_run = [&shared, &key](int slot, int iteration, const std::function<learning::PoemResult()>& run) {
+  // The run holds one controller (its per-iteration objectives are negligible beside it).
+  const std::size_t run_bytes = controller_bytes(data.train.shapes(std::vector<int>{key.Q}));
+  isem.share_run = [&shared, &key, run_bytes](int slot, int iteration,
+                                              const std::function<learning::PoemResult()>& run) {
     if (slot != 0 || iteration != 1) return run();
-    return shared.first_run.get(FirstRunKey(key.rho, key.repetition, key.K, key.Q), run);
+    return shared.first_run.get(FirstRunKey(key.rho, key.repetition, key.K, key.Q), run_bytes, run);
   };
   const int nodes[] = {key.Q};
   const learning::IsemResult result = learning::run_isem(data.train, data.eval, nodes, isem, pool);

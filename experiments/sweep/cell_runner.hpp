@@ -37,8 +37,10 @@ struct FirstRunKey {
 // What the cells of one sweep run share besides their data: the on-policy evaluation of a
 // controller that another cell learned too, and the first PoEM run. No output depends on them,
 // only the time (tests/experiments/test_shared_runs.cpp).
+// Each kind keeps at most `max_entries` entries and `max_bytes` bytes (SweepOptions).
 struct SharedRuns {
-  explicit SharedRuns(std::size_t capacity) : onpolicy(capacity), first_run(capacity) {}
+  SharedRuns(std::size_t max_entries, std::size_t max_bytes)
+      : onpolicy(max_entries, max_bytes), first_run(max_entries, max_bytes) {}
   OnPolicyMemo onpolicy;
   ResultMemo<FirstRunKey, learning::PoemResult> first_run;
 };

@@ -1,6 +1,7 @@
 #include "experiments/sweep/on_policy_memo.hpp"
 
 #include <cstring>
+#include <vector>
 
 namespace experiments {
 
@@ -65,13 +66,30 @@ bool same_controller(const learning::JointController& a, const learning::JointCo
   return true;
 }
 
+std::size_t controller_bytes(std::span<const learning::ControllerShape> shapes) {
+  std::size_t doubles = 0;
+  for (const auto& s : shapes) {
+    const auto Q = static_cast<std::size_t>(s.nodes), O = static_cast<std::size_t>(s.observations),
+               A = static_cast<std::size_t>(s.actions);
+    doubles += Q + Q * A + O * Q * Q + O * Q * A;  // mu, lambda0, delta, lambda
+  }
+  return doubles * sizeof(double);
+}
+
+std::size_t controller_bytes(const learning::JointController& controller) {
+  std::vector<learning::ControllerShape> shapes;
+  for (const auto& c : controller.agents) shapes.push_back(c.shape);
+  return controller_bytes(shapes);
+}
+
 bool OnPolicyKey::operator==(const OnPolicyKey& o) const {
   return digest == o.digest && seed == o.seed && episodes == o.episodes && same_controller(controller, o.controller);
 }
 
 OnPolicyResult OnPolicyMemo::get(const learning::JointController& controller, std::uint64_t seed,
                                  std::size_t episodes, const std::function<OnPolicyResult()>& compute) {
-  return memo_.get(OnPolicyKey{controller_digest(controller), controller, seed, episodes}, compute);
+  return memo_.get(OnPolicyKey{controller_digest(controller), controller, seed, episodes}, controller_bytes(controller),
+                   compute);
 }
 
 }  // namespace experiments

@@ -3,10 +3,10 @@
 // learned is simulated once per (seed, episode count). This happens often: iSEM selecting by
 // eq. 1 usually keeps the slot that started from PoEM's first sample, and so returns PoEM's
 // controller (90 of fig2b's 150 iSEM cells). The key is the controller itself, compared
-// exactly; a 64-bit digest only skips the comparison for entries that cannot match. At most
-// `capacity` entries are kept and the oldest is dropped first: the cells that can share a
-// controller (one rho, repetition, K and |Q_n|) are enumerated next to each other. A miss only
-// computes the same numbers again, so no output depends on the memo or its capacity
+// exactly; a 64-bit digest only skips the comparison for entries that cannot match. The memo
+// keeps a bounded number of entries and bytes, the oldest dropped first: the cells that can
+// share a controller (one rho, repetition, K and |Q_n|) are enumerated next to each other. A
+// miss only computes the same numbers again, so no output depends on the memo or its bounds
 // (tests/experiments/test_shared_runs.cpp).
 //
 // Thread-safe (ResultMemo): a second caller for a controller that is being evaluated waits for
@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <span>
 
 #include "experiments/on_policy.hpp"
 #include "experiments/sweep/result_memo.hpp"
@@ -32,8 +33,8 @@ struct OnPolicyKey {
 
 class OnPolicyMemo {
  public:
-  // capacity 0 keeps nothing: every call computes.
-  explicit OnPolicyMemo(std::size_t capacity) : memo_(capacity) {}
+  // max_entries 0 keeps nothing: every call computes. Each entry holds a copy of its controller.
+  OnPolicyMemo(std::size_t max_entries, std::size_t max_bytes) : memo_(max_entries, max_bytes) {}
 
   // The value of `controller` evaluated with `seed` over `episodes` episodes: a kept one, or
   // compute() (whose exception reaches every caller waiting for it, and is not kept).
@@ -42,6 +43,7 @@ class OnPolicyMemo {
 
   std::size_t computed() const { return memo_.computed(); }  // calls that ran compute()
   std::size_t reused() const { return memo_.reused(); }      // calls answered from an entry
+  std::size_t kept_bytes() const { return memo_.kept_bytes(); }
 
  private:
   ResultMemo<OnPolicyKey, OnPolicyResult> memo_;
@@ -50,6 +52,9 @@ class OnPolicyMemo {
 // A digest of everything a controller's behaviour depends on (shapes and every coefficient's
 // bits), for bucketing; equal controllers have equal digests.
 std::uint64_t controller_digest(const learning::JointController& controller);
+// The bytes a controller's coefficients take.
+std::size_t controller_bytes(std::span<const learning::ControllerShape> shapes);
+std::size_t controller_bytes(const learning::JointController& controller);
 // Exactly the same controllers (shapes, coefficients bit for bit, labels).
 bool same_controller(const learning::JointController& a, const learning::JointController& b);
 

@@ -1,8 +1,9 @@
 #pragma once
 // Results a sweep run has already computed, by exact key, for cells that need the same
 // computation: one caller computes, a concurrent caller with an equal key waits for it, later
-// ones take the kept value. At most `capacity` entries are kept, the oldest dropped first; a
-// miss only computes the same value again, so whatever the capacity, the outputs are the same.
+// ones take the kept value. At most `max_entries` entries and `max_bytes` bytes (as the
+// callers estimate them) are kept, the oldest dropped first, though always the newest; a miss
+// only computes the same value again, so whatever the bounds, the outputs are the same.
 // The computation runs on the caller's thread and, through the pool, only on loops of its own
 // (a pool caller runs items of its own loop only), so a waiting caller cannot deadlock it as
 // long as compute() never waits for an entry of the same memo.
@@ -22,13 +23,14 @@ namespace experiments {
 template <class Key, class Value>
 class ResultMemo {
  public:
-  explicit ResultMemo(std::size_t capacity) : capacity_(capacity) {}
+  // max_entries 0 keeps nothing.
+  ResultMemo(std::size_t max_entries, std::size_t max_bytes) : max_entries_(max_entries), max_bytes_(max_bytes) {}
 
-  // compute()'s value for `key`, or the kept one. An exception of compute() reaches every
-  // caller waiting for it and is not kept.
+  // compute()'s value for `key`, or the kept one. `bytes`: what the entry (key and value) holds.
+  // An exception of compute() reaches every caller waiting for it and is not kept.
   template <class Compute>
-  Value get(const Key& key, Compute&& compute) {
-    if (capacity_ == 0) {
+  Value get(const Key& key, std::size_t bytes, Compute&& compute) {
+    if (max_entries_ == 0) {
       count(computed_);
       return compute();
     }
@@ -43,10 +45,14 @@ class ResultMemo {
           lock.unlock();
           return kept.get();  // waits while the first caller still computes
         }
-      auto entry = std::make_shared<Entry>(Entry{key, promise.get_future().share()});
+      auto entry = std::make_shared<Entry>(Entry{key, bytes, promise.get_future().share()});
       mine = entry;
       entries_.push_back(std::move(entry));
-      while (entries_.size() > capacity_) entries_.pop_front();  // a waiter holds its own future
+      bytes_ += bytes;
+      while (entries_.size() > 1 && (entries_.size() > max_entries_ || bytes_ > max_bytes_)) {
+        bytes_ -= entries_.front()->bytes;
+        entries_.pop_front();  // a waiter holds its own future
+      }
       ++computed_;
     }
     try {
@@ -56,17 +62,23 @@ class ResultMemo {
     } catch (...) {
       promise.set_exception(std::current_exception());
       std::lock_guard lock(mutex_);
-      entries_.erase(std::remove(entries_.begin(), entries_.end(), mine), entries_.end());
+      const auto it = std::find(entries_.begin(), entries_.end(), mine);
+      if (it != entries_.end()) {
+        bytes_ -= (*it)->bytes;
+        entries_.erase(it);
+      }
       throw;
     }
   }
 
   std::size_t computed() const { return read(computed_); }  // calls that ran compute()
   std::size_t reused() const { return read(reused_); }      // calls answered from an entry
+  std::size_t kept_bytes() const { return read(bytes_); }   // of the entries kept now
 
  private:
   struct Entry {
     Key key;
+    std::size_t bytes = 0;
     std::shared_future<Value> value;
   };
   void count(std::size_t& n) {
@@ -78,9 +90,10 @@ class ResultMemo {
     return n;
   }
 
-  std::size_t capacity_;
+  std::size_t max_entries_, max_bytes_;
   mutable std::mutex mutex_;
   std::deque<std::shared_ptr<const Entry>> entries_;  // oldest first
+  std::size_t bytes_ = 0;                             // sum of the entries' bytes
   std::size_t computed_ = 0, reused_ = 0;
 };
 

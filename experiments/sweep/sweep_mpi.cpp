@@ -89,7 +89,7 @@ SweepOutcome run_worker(const SweepConfig& config, const SweepOptions& options, 
   wait_for_message(world, 0, kTagStart);
   world.recv(0, kTagStart, error);
   if (!error.empty()) throw StartupError(error);
-  SweepContext context(config, options.threads, options.shared_runs);
+  SweepContext context(config, options.threads, options.shared_runs, options.shared_run_bytes);
   world.send(0, kTagReady, std::string());
   for (;;) {
     long long index = -1;
@@ -155,7 +155,7 @@ SweepOutcome run_ranks(const SweepConfig& config, const SweepOptions& options, m
   std::optional<FolderLock> lock;
   std::string error;
   try {
-    context.emplace(config, options.threads, options.shared_runs);
+    context.emplace(config, options.threads, options.shared_runs, options.shared_run_bytes);
     lock.emplace(records_file(config, std::nullopt) + ".lock");  // one sweep writes the folder
     remove_stale_temporaries(config.output_dir);
     check_records_file(records_file(config, std::nullopt), cells);

@@ -182,13 +182,14 @@ std::vector<std::string> sweep_output_files(const SweepConfig& config) {
   return files;
 }
 
-SweepContext::SweepContext(const SweepConfig& config, unsigned threads, std::size_t shared_runs)
+SweepContext::SweepContext(const SweepConfig& config, unsigned threads, std::size_t shared_runs,
+                           std::size_t shared_run_bytes)
     : config_(config),
       scenario_(models::load_scenario(config.scenario)),
       hash_(experiments::scenario_hash(config.scenario)),
       pool_(std::max(1u, threads)),
       cache_(std::make_unique<DataCache>(config_, scenario_, hash_, pool_)),
-      shared_(std::make_unique<SharedRuns>(shared_runs)) {
+      shared_(std::make_unique<SharedRuns>(shared_runs, shared_run_bytes)) {
   // Everything that can be refused is checked before anything is written.
   require_victims(scenario_);
   check_sweep_memory(config_, scenario_);
@@ -243,7 +244,7 @@ SweepOutcome run_sweep(const SweepConfig& config, const SweepOptions& options) {
   if (options.shard && !(options.shard->count >= 1 && options.shard->index >= 0 && options.shard->index < options.shard->count))
     throw std::invalid_argument("shard " + std::to_string(options.shard->index) + "/" +
                                 std::to_string(options.shard->count) + ": expected 0 <= I < N");
-  SweepContext context(config, options.threads, options.shared_runs);  // validates, then claims the folder
+  SweepContext context(config, options.threads, options.shared_runs, options.shared_run_bytes);  // validates, then claims the folder
   const FolderLock lock(records_file(config, options.shard) + ".lock");
   remove_stale_temporaries(config.output_dir);
 
@@ -340,7 +341,7 @@ SweepOutcome merge_sweep(const SweepConfig& config, const SweepOptions& options)
       throw std::runtime_error(config.output_dir + ": shard " + std::to_string(i) + "/" + std::to_string(count) +
                                " is missing (" + records_file(config, Shard{i, count}) + ")");
 
-  SweepContext context(config, options.threads, options.shared_runs);
+  SweepContext context(config, options.threads, options.shared_runs, options.shared_run_bytes);
   const FolderLock lock(records_file(config, std::nullopt) + ".lock");
   const auto cells = enumerate_cells(config);
   RecordStore merged(records_file(config, std::nullopt));

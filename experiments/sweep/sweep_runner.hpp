@@ -26,9 +26,11 @@ struct Shard {
   int count = 1;
 };
 
-// Entries kept of each kind of shared result by default (SharedRuns): the cells that can share
-// one are enumerated next to each other, so a few dozen suffice.
+// What is kept of each kind of shared result by default (SharedRuns): the cells that can share
+// one are enumerated next to each other, so a few dozen entries suffice; the byte bound keeps
+// large controllers (an entry holds one: 3.5 MB for the SAR team at |Q_n| = 10) in check.
 inline constexpr std::size_t kSharedRunEntries = 64;
+inline constexpr std::size_t kSharedRunBytes = std::size_t{256} << 20;
 
 struct SweepOptions {
   unsigned threads = 1;
@@ -43,6 +45,7 @@ struct SweepOptions {
   // How many on-policy evaluations and first PoEM runs to keep for the cells that need the same
   // one (SharedRuns; 0 keeps none). No output depends on it, only the time.
   std::size_t shared_runs = kSharedRunEntries;
+  std::size_t shared_run_bytes = kSharedRunBytes;
   std::ostream* log = nullptr;  // progress and notes (nullptr: silent)
   int terminal = -1;            // progress display: -1 auto, 0 plain lines, 1 bar
 };
@@ -76,7 +79,8 @@ struct SharedRuns;
 // claims the output folder (refusing one that holds another config).
 class SweepContext {
  public:
-  SweepContext(const SweepConfig& config, unsigned threads, std::size_t shared_runs = kSharedRunEntries);
+  SweepContext(const SweepConfig& config, unsigned threads, std::size_t shared_runs = kSharedRunEntries,
+               std::size_t shared_run_bytes = kSharedRunBytes);
   ~SweepContext();
   // Generates or reuses the cell's datasets, learns, evaluates; thread-safe.
   CellRecord run(const CellKey& key);

@@ -19,6 +19,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
+constexpr std::size_t kUnbounded = std::size_t{1} << 40;
+
 learning::JointController two_agents() {
   learning::JointController c;
   c.agents.emplace_back(learning::ControllerShape{2, 3, 4});
@@ -38,7 +40,7 @@ OnPolicyResult result_with(double value) {
 }  // namespace
 
 TEST_CASE("the memo answers the same controller, seed and count once, and anything else afresh", "[memo]") {
-  OnPolicyMemo memo(8);
+  OnPolicyMemo memo(8, kUnbounded);
   int calls = 0;
   const auto compute = [&calls](double v) {
     return [&calls, v] {
@@ -83,22 +85,51 @@ TEST_CASE("the memo keeps at most its capacity, oldest out first; capacity 0 kee
   learning::JointController a = two_agents(), b = two_agents();
   b.agents[0].mu(0) = 0.25;
   b.agents[0].mu(1) = 0.75;
-  OnPolicyMemo one(1);
+  OnPolicyMemo one(1, kUnbounded);
   one.get(a, 1, 10, compute);
   one.get(b, 1, 10, compute);  // drops a
   one.get(a, 1, 10, compute);  // computed again
   one.get(a, 1, 10, compute);  // kept
   CHECK(calls == 3);
   CHECK(one.reused() == 1);
-  OnPolicyMemo none(0);
+  OnPolicyMemo none(0, kUnbounded);
   none.get(a, 1, 10, compute);
   none.get(a, 1, 10, compute);
   CHECK(calls == 5);
   CHECK(none.reused() == 0);
 }
 
+TEST_CASE("the memo keeps at most its bytes, though always the newest entry", "[memo]") {
+  const learning::JointController a = two_agents();
+  // Agent 0: |Q| 2, 3 observations, 4 actions; agent 1: |Q| 1, 2 observations, 2 actions.
+  const std::size_t bytes = sizeof(double) * ((2 + 2 * 4 + 3 * 2 * 2 + 3 * 2 * 4) + (1 + 1 * 2 + 2 * 1 * 1 + 2 * 1 * 2));
+  CHECK(controller_bytes(a) == bytes);
+  learning::JointController b = a;
+  b.agents[0].mu(0) = 0.25;
+  b.agents[0].mu(1) = 0.75;
+  int calls = 0;
+  const auto compute = [&calls] {
+    ++calls;
+    return result_with(calls);
+  };
+  OnPolicyMemo two(8, 2 * bytes);  // room for two
+  two.get(a, 1, 10, compute);
+  two.get(b, 1, 10, compute);
+  CHECK(two.kept_bytes() == 2 * bytes);
+  two.get(a, 2, 10, compute);  // drops (a, 1)
+  CHECK(two.kept_bytes() == 2 * bytes);
+  two.get(b, 1, 10, compute);  // kept
+  two.get(a, 1, 10, compute);  // computed again
+  CHECK(calls == 4);
+  OnPolicyMemo tiny(8, 1);  // smaller than any entry: the newest is still kept
+  tiny.get(a, 1, 10, compute);
+  tiny.get(a, 1, 10, compute);
+  CHECK(calls == 5);
+  CHECK(tiny.kept_bytes() == bytes);
+}
+
 TEST_CASE("a failed evaluation reaches its caller and is not kept", "[memo]") {
-  OnPolicyMemo memo(4);
+  OnPolicyMemo memo(4, kUnbounded);
   const learning::JointController a = two_agents();
   CHECK_THROWS_AS(memo.get(a, 1, 10, []() -> OnPolicyResult { throw std::runtime_error("simulator failed"); }),
                   std::runtime_error);
@@ -106,7 +137,7 @@ TEST_CASE("a failed evaluation reaches its caller and is not kept", "[memo]") {
 }
 
 TEST_CASE("concurrent callers with the same controller share one evaluation", "[memo]") {
-  OnPolicyMemo memo(4);
+  OnPolicyMemo memo(4, kUnbounded);
   const learning::JointController a = two_agents();
   std::atomic<int> calls{0};
   engine::ThreadPool pool(4);
