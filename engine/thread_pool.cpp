@@ -1,5 +1,7 @@
 #include "engine/thread_pool.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
@@ -21,6 +23,7 @@ struct ThreadPool::Batch {
 
 namespace {
 std::atomic<int> start_limit{-1};
+thread_local int help_depth = 0;  // items this thread is running inside help_until
 }
 
 void ThreadPool::set_start_limit_for_testing(int limit) { start_limit = limit; }
@@ -81,6 +84,33 @@ bool ThreadPool::run_one(Batch& batch) {
     batch.all_done.notify_all();
   }
   return true;
+}
+
+void ThreadPool::help_until(const std::function<bool()>& ready) {
+  constexpr auto shortest = std::chrono::microseconds(20), longest = std::chrono::microseconds(1000);
+  auto pause = shortest;
+  while (!ready()) {
+    std::shared_ptr<Batch> batch;
+    if (help_depth == 0) {
+      std::lock_guard lock(mutex_);
+      for (auto it = batches_.rbegin(); it != batches_.rend(); ++it)
+        if ((*it)->next.load() < (*it)->n) {
+          batch = *it;
+          break;
+        }
+    }
+    if (batch) {
+      ++help_depth;
+      const bool ran = run_one(*batch);
+      --help_depth;
+      if (ran) {
+        pause = shortest;
+        continue;
+      }
+    }
+    std::this_thread::sleep_for(pause);
+    pause = std::min(pause * 2, longest);
+  }
 }
 
 void ThreadPool::worker_loop() {

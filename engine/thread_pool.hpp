@@ -34,6 +34,13 @@ class ThreadPool {
   // exception of the lowest index is rethrown (after all items have finished).
   void parallel_for(std::size_t n, const std::function<void(std::size_t)>& body);
 
+  // For a thread that would otherwise wait idle for a result another thread is computing:
+  // runs unclaimed items of the running loops, the newest loop first (most likely the
+  // computation waited for), until ready() is true, sleeping briefly when there is none. The
+  // items it may run must not themselves need that result. An item run this way that calls
+  // help_until again only waits, so helping never nests more than one item deep.
+  void help_until(const std::function<bool()>& ready);
+
   // The number of hardware threads, at least 1.
   static unsigned hardware_threads();
 

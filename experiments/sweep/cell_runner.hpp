@@ -38,9 +38,10 @@ struct FirstRunKey {
 // controller that another cell learned too, and the first PoEM run. No output depends on them,
 // only the time (tests/experiments/test_shared_runs.cpp).
 // Each kind keeps at most `max_entries` entries and `max_bytes` bytes (SweepOptions).
+// A cell waiting for an entry another cell computes helps `pool` meanwhile.
 struct SharedRuns {
-  SharedRuns(std::size_t max_entries, std::size_t max_bytes)
-      : onpolicy(max_entries, max_bytes), first_run(max_entries, max_bytes) {}
+  SharedRuns(std::size_t max_entries, std::size_t max_bytes, engine::ThreadPool& pool)
+      : onpolicy(max_entries, max_bytes, &pool), first_run(max_entries, max_bytes, &pool) {}
   OnPolicyMemo onpolicy;
   ResultMemo<FirstRunKey, learning::PoemResult> first_run;
 };

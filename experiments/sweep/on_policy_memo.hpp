@@ -34,7 +34,9 @@ struct OnPolicyKey {
 class OnPolicyMemo {
  public:
   // max_entries 0 keeps nothing: every call computes. Each entry holds a copy of its controller.
-  OnPolicyMemo(std::size_t max_entries, std::size_t max_bytes) : memo_(max_entries, max_bytes) {}
+  // `pool`: as for ResultMemo (waiting callers help it), or nullptr.
+  OnPolicyMemo(std::size_t max_entries, std::size_t max_bytes, engine::ThreadPool* pool = nullptr)
+      : memo_(max_entries, max_bytes, pool) {}
 
   // The value of `controller` evaluated with `seed` over `episodes` episodes: a kept one, or
   // compute() (whose exception reaches every caller waiting for it, and is not kept).

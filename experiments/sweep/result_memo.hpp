@@ -4,13 +4,15 @@
 // ones take the kept value. At most `max_entries` entries and `max_bytes` bytes (as the
 // callers estimate them) are kept, the oldest dropped first, though always the newest; a miss
 // only computes the same value again, so whatever the bounds, the outputs are the same.
-// The computation runs on the caller's thread and, through the pool, only on loops of its own
-// (a pool caller runs items of its own loop only), so a waiting caller cannot deadlock it as
-// long as compute() never waits for an entry of the same memo.
+// The computation runs on the caller's thread and, through the pool, on loops of its own. A
+// waiting caller helps the pool meanwhile (ThreadPool::help_until) instead of holding its
+// thread idle; compute() must therefore run only loops whose items never wait for an entry of
+// the same memo (here: E-step chunks and simulated episodes).
 //
 // Key: equality comparable; `Key::digest` (a hash) is compared first, so an entry that cannot
 // match costs one integer comparison.
 #include <algorithm>
+#include <chrono>
 #include <cstddef>
 #include <deque>
 #include <exception>
@@ -18,13 +20,17 @@
 #include <memory>
 #include <mutex>
 
+#include "engine/thread_pool.hpp"
+
 namespace experiments {
 
 template <class Key, class Value>
 class ResultMemo {
  public:
-  // max_entries 0 keeps nothing.
-  ResultMemo(std::size_t max_entries, std::size_t max_bytes) : max_entries_(max_entries), max_bytes_(max_bytes) {}
+  // max_entries 0 keeps nothing. `pool`: the one the callers run on (waiting callers help it),
+  // or nullptr (they only wait).
+  ResultMemo(std::size_t max_entries, std::size_t max_bytes, engine::ThreadPool* pool)
+      : max_entries_(max_entries), max_bytes_(max_bytes), pool_(pool) {}
 
   // compute()'s value for `key`, or the kept one. `bytes`: what the entry (key and value) holds.
   // An exception of compute() reaches every caller waiting for it and is not kept.
@@ -43,7 +49,9 @@ class ResultMemo {
           ++reused_;
           const std::shared_future<Value> kept = e->value;
           lock.unlock();
-          return kept.get();  // waits while the first caller still computes
+          if (pool_ != nullptr)  // while the first caller still computes
+            pool_->help_until([&] { return kept.wait_for(std::chrono::seconds(0)) == std::future_status::ready; });
+          return kept.get();
         }
       auto entry = std::make_shared<Entry>(Entry{key, bytes, promise.get_future().share()});
       mine = entry;
@@ -91,6 +99,7 @@ class ResultMemo {
   }
 
   std::size_t max_entries_, max_bytes_;
+  engine::ThreadPool* pool_;
   mutable std::mutex mutex_;
   std::deque<std::shared_ptr<const Entry>> entries_;  // oldest first
   std::size_t bytes_ = 0;                             // sum of the entries' bytes

@@ -189,7 +189,7 @@ SweepContext::SweepContext(const SweepConfig& config, unsigned threads, std::siz
       hash_(experiments::scenario_hash(config.scenario)),
       pool_(std::max(1u, threads)),
       cache_(std::make_unique<DataCache>(config_, scenario_, hash_, pool_)),
-      shared_(std::make_unique<SharedRuns>(shared_runs, shared_run_bytes)) {
+      shared_(std::make_unique<SharedRuns>(shared_runs, shared_run_bytes, pool_)) {
   // Everything that can be refused is checked before anything is written.
   require_victims(scenario_);
   check_sweep_memory(config_, scenario_);
