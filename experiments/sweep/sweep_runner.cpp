@@ -198,7 +198,7 @@ SweepContext::SweepContext(const SweepConfig& config, unsigned threads, std::siz
 
 SweepContext::~SweepContext() = default;
 
-std::size_t SweepContext::prefetch(const std::vector<CellKey>& cells, std::ostream& log) {
+void SweepContext::prefetch(const std::vector<CellKey>& cells, std::ostream& log) {
   std::vector<std::pair<double, int>> pairs;  // (rho, repetition), in the cells' order
   for (const CellKey& c : cells)
     if (std::find(pairs.begin(), pairs.end(), std::make_pair(c.rho, c.repetition)) == pairs.end())
@@ -207,7 +207,6 @@ std::size_t SweepContext::prefetch(const std::vector<CellKey>& cells, std::ostre
     log << config_.name << ": collecting or loading the datasets of " << pairs.size()
         << " (rho, repetition) pairs before the cells start\n";
   for (const auto& [rho, repetition] : pairs) cache_->get(rho, repetition);
-  return pairs.size();
 }
 
 CellRecord SweepContext::run(const CellKey& key) { return run_cell(config_, key, scenario_, *cache_, *shared_, pool_); }

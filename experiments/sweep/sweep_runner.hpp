@@ -87,8 +87,7 @@ class SweepContext {
   // Collects (or loads) the datasets of these cells now, one (rho, repetition) after another,
   // each on the whole pool. Cells started afterwards find them ready; otherwise a cell that
   // needs the data another cell is collecting holds its thread idle until it is done.
-  // Returns how many (rho, repetition) pairs that was.
-  std::size_t prefetch(const std::vector<CellKey>& cells, std::ostream& log);
+  void prefetch(const std::vector<CellKey>& cells, std::ostream& log);
   // The reference-policy rows: this folder's references.json, else computed (taking the rows
   // given to reuse_references) and written there.
   std::vector<ReferenceRow> references();
