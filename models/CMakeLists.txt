@@ -10,6 +10,7 @@ add_library(macdec_models
   knowledge.cpp
   robot_type.cpp
   robot_registry.cpp
+  macro_action.cpp
   macro_action_registry.cpp
   policy.cpp
   event_record.cpp

@@ -47,9 +47,7 @@ class GoToMuster final : public MacroActionKind {
       c.end(EndReason::arrived);
       return;
     }
-    c.stop();
-    c.record(EventKind::dropoff_start, -1, 0);
-    c.wait(c.type().traits().dropoff_duration, 0);
+    c.begin_dropoff(0);
   }
 };
 

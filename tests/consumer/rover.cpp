@@ -1,7 +1,6 @@
 #include "rover.hpp"
 
 #include <cmath>
-#include <limits>
 
 #include "models/macro_action_registry.hpp"
 #include "models/robot_registry.hpp"
@@ -84,7 +83,7 @@ class Fetch final : public MacroActionKind {
     return type.traits().carry_capacity > 0 && o.self_state == 0 && o.location == 0;
   }
   void start(MacroActionContext& c) const override {
-    const int v = nearest_victim(c);
+    const int v = c.nearest_free_victim();
     if (v < 0) {
       // Nobody to fetch: idle one primitive step, then end (a decision loop at one instant
       // otherwise).
@@ -93,18 +92,10 @@ class Fetch final : public MacroActionKind {
       c.wait(c.scenario().primitive_step, idling);
       return;
     }
-    c.state().victim = v;
-    c.state().stage = going;
-    const Vec2 target = c.victims()[static_cast<std::size_t>(v)].position;
-    const double reach = c.type().traits().pickup_distance;
-    if ((c.position() - target).norm() <= reach) {
-      begin_pickup(c);
-    } else {
-      c.move_to_point(target, reach);
-    }
+    c.go_for_victim(v, going, picking);
   }
   void on_goal(MacroActionContext& c) const override {
-    if (c.state().stage == going) begin_pickup(c);
+    if (c.state().stage == going) c.begin_pickup(picking);
     else if (c.state().stage == returning) begin_dropoff(c);
   }
   void on_timer(MacroActionContext& c, int tag) const override {
@@ -140,35 +131,9 @@ class Fetch final : public MacroActionKind {
   }
 
  private:
-  static int nearest_victim(MacroActionContext& c) {
-    const Vec2 p = c.position();
-    const std::span<const Victim> victims = c.victims();
-    int best = -1;
-    double best_d = std::numeric_limits<double>::infinity();
-    for (std::size_t v = 0; v < victims.size(); ++v) {
-      if (!victims[v].needs_help() || c.claimed_by_other(static_cast<int>(v))) continue;
-      const double d = (victims[v].position - p).squaredNorm();
-      if (d < best_d) {
-        best_d = d;
-        best = static_cast<int>(v);
-      }
-    }
-    return best;
-  }
-  static void begin_pickup(MacroActionContext& c) {
-    const int v = c.state().victim;
-    c.stop();
-    c.state().stage = picking;
-    c.state().claimed_victim = v;
-    c.victim_claimed(v);
-    c.record(EventKind::pickup_start, v);
-    c.wait(c.type().traits().pickup_duration, picking);
-  }
   static void begin_dropoff(MacroActionContext& c) {
-    c.stop();
     c.state().stage = dropping;
-    c.record(EventKind::dropoff_start, -1, 0);
-    c.wait(c.type().traits().dropoff_duration, dropping);
+    c.begin_dropoff(dropping);
   }
 };
 
