@@ -12,6 +12,17 @@
 // finest (cost = a + b / step: control ticks cost the same in both runs, the stepping grows as
 // 1 / step).
 //
+// The control-law floor: the robots' states at every control tick of the event-driven run are
+// recorded, and the calls that the spec's control law makes at every tick of every robot
+// are replayed on them alone, in a tight loop over the recorded states: per UGV tick one noise
+// draw, ORCA against the other ground robots and the walls, the Dubins tracking law and one
+// exact flow over the period; per UAV tick the waypoint controller and one exact flow. The
+// navigator's own steps (path following, the arc safety check, deadlock detection), the guard
+// search, the event queue and the macro-action logic are left out, so the floor is below what
+// any simulator that recomputes every tick's input can cost, and the episode rate it implies is
+// an upper bound on such a simulator (ORCA's preferred velocity is the robot's heading at full
+// speed, a stand-in for the path direction).
+//
 // usage: bench_sim [scenario dir] [episodes]
 #include <time.h>
 
@@ -25,7 +36,13 @@
 #include <string>
 #include <vector>
 
+#include "engine/random_stream.hpp"
+#include "models/motion/dubins_car.hpp"
+#include "models/motion/orca.hpp"
+#include "models/motion/quadrotor.hpp"
 #include "models/policies/expert_policy.hpp"
+#include "models/robots/uav.hpp"
+#include "models/robots/ugv.hpp"
 #include "models/policies/random_policy.hpp"
 #include "models/scenario.hpp"
 #include "models/simulator.hpp"
@@ -120,6 +137,100 @@ void count_ticks(const models::Scenario& s, bool expert, int episodes) {
               100.0 * static_cast<double>(counter.unchanged - counter.unchanged_zero) / n);
 }
 
+// Every robot's state and planar velocity at every control tick (after the new inputs are
+// applied: the state the next tick's control law starts from).
+class TickRecorder final : public models::EpisodeObserver {
+ public:
+  struct Tick {
+    std::vector<double> state;  // per robot, concatenated
+    std::vector<models::Vec2> velocity;
+  };
+  std::vector<Tick> ticks;
+  void step(double, bool control_tick, std::span<const models::RobotSnapshot> robots,
+            std::span<const models::Victim>) override {
+    if (!control_tick) return;
+    Tick t;
+    for (const models::RobotSnapshot& r : robots) {
+      const std::vector<double>& x = r.body->state();
+      t.state.insert(t.state.end(), x.begin(), x.end());
+      t.velocity.push_back(r.body->velocity());
+    }
+    ticks.push_back(std::move(t));
+  }
+};
+
+// Seconds per episode of the control law's per-tick calls alone, replayed on the recorded
+// states (best of 3; see the comment at the top).
+double control_law_floor(const models::Scenario& s, bool expert, int episodes) {
+  models::Simulator sim(s);
+  const std::unique_ptr<models::Policy> policy = make_policy(s, expert);
+  models::EpisodeResult out;
+  TickRecorder recorder;
+  models::RunOptions options;
+  options.observer = &recorder;
+  for (int k = 0; k < episodes; ++k) sim.run(1, static_cast<std::uint64_t>(k), *policy, options, out);
+
+  std::vector<models::Rect> walls = s.walls;
+  for (const models::Rect& r : models::motion::boundary_walls(s.world)) walls.push_back(r);
+  const std::size_t n = static_cast<std::size_t>(s.robot_count());
+  std::vector<const models::UgvType*> ugv(n, nullptr);
+  std::vector<const models::UavType*> uav(n, nullptr);
+  std::vector<std::size_t> offset(n + 1, 0);
+  for (std::size_t r = 0; r < n; ++r) {
+    const models::RobotType& type = s.robot_type(static_cast<int>(r));
+    ugv[r] = dynamic_cast<const models::UgvType*>(&type);
+    uav[r] = dynamic_cast<const models::UavType*>(&type);
+    offset[r + 1] = offset[r] + (ugv[r] ? std::size_t{3} : static_cast<std::size_t>(models::motion::quad_dimension));
+  }
+  std::vector<engine::RandomStream> streams;
+  for (std::size_t r = 0; r < n; ++r) streams.emplace_back(1, std::initializer_list<std::uint64_t>{r});
+  std::vector<models::motion::NearHoverQuadrotor> quads;  // one per UAV, built once as in the simulator
+  std::vector<std::size_t> quad_of(n, 0);
+  for (std::size_t r = 0; r < n; ++r)
+    if (uav[r] != nullptr) {
+      quad_of[r] = quads.size();
+      quads.emplace_back(uav[r]->params().quadrotor);
+    }
+  models::motion::OrcaWorkspace workspace;
+  std::vector<models::motion::OrcaNeighbor> neighbors;
+  std::vector<double> next(models::motion::quad_dimension);
+  double sink = 0.0, best = 1e300;
+  for (int rep = 0; rep < 3; ++rep) {
+    const double t0 = cpu_seconds();
+    for (const TickRecorder::Tick& t : recorder.ticks) {
+      for (std::size_t r = 0; r < n; ++r) {
+        const std::span<const double> x(t.state.data() + offset[r], offset[r + 1] - offset[r]);
+        const models::Vec2 p(x[0], x[1]);
+        if (ugv[r] != nullptr) {
+          const models::UgvParams& u = ugv[r]->params();
+          const double factor = u.speed_noise > 0.0 ? streams[r].uniform(1.0 - u.speed_noise, 1.0) : 1.0;
+          models::motion::DubinsLimits limits = u.navigator.limits;
+          limits.max_speed *= factor;
+          neighbors.clear();
+          for (std::size_t j = 0; j < n; ++j)
+            if (j != r && ugv[j] != nullptr)
+              neighbors.push_back({{t.state[offset[j]], t.state[offset[j] + 1]}, t.velocity[j], ugv[j]->traits().radius});
+          const models::Vec2 preferred = limits.max_speed * models::Vec2(std::cos(x[2]), std::sin(x[2]));
+          const models::Vec2 v = models::motion::orca_velocity(p, t.velocity[r], u.navigator.radius + u.navigator.orca_margin,
+                                                               limits.max_speed, preferred, neighbors, walls,
+                                                               u.navigator.orca, u.traits.control_period, workspace);
+          const models::motion::DubinsCar car(
+              models::motion::track_velocity(p, x[2], v, limits, u.traits.control_period));
+          car.flow(x, u.traits.control_period, std::span<double>(next.data(), 3));
+        } else if (uav[r] != nullptr) {
+          models::motion::NearHoverQuadrotor& quad = quads[quad_of[r]];
+          quad.set_command(models::motion::waypoint_control(x, p + t.velocity[r], uav[r]->params().quadrotor));
+          quad.flow(x, uav[r]->traits().control_period, next);
+        }
+        sink += next[0];
+      }
+    }
+    best = std::min(best, cpu_seconds() - t0);
+  }
+  if (sink == 12345.678) std::printf(" ");  // keeps the replay from being optimised away
+  return best / episodes;
+}
+
 }  // namespace
 
 void* operator new(std::size_t n) {
@@ -144,6 +255,11 @@ int main(int argc, char** argv) {
       std::printf("  event-driven          %7.0f episodes/s/core  (%.3f ms/episode, %.1f heap allocations/episode)\n",
                   1.0 / e.seconds_per_episode, 1e3 * e.seconds_per_episode, e.allocations_per_episode);
       count_ticks(s, expert, std::max(20, episodes / 5));
+      const double floor = control_law_floor(s, expert, episodes);
+      std::printf("    control-law floor (the per-tick calls alone, replayed): %.3f ms/episode = %.0f%% of the "
+                  "event-driven run;\n      no simulator that recomputes every tick's input runs more than %.0f "
+                  "episodes/s/core here\n",
+                  1e3 * floor, 100.0 * floor / e.seconds_per_episode, 1.0 / floor);
       const double steps[3] = {1e-2, 1e-3, 1e-4};
       double cost[3] = {0.0, 0.0, 0.0};
       const int measured = expert ? 1 : 3;  // the expert: 1e-2 only
