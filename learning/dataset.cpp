@@ -115,8 +115,8 @@ DatasetHeader parse_header(const json& doc, const std::optional<std::string>& ex
   }
   try {
     validate_header(h);
-  } catch (const std::invalid_argument& e) {
-    source.fail("", e.what());
+  } catch (const DatasetRuleError& e) {
+    source.fail(e.field(), e.message());
   }
   return h;
 }
@@ -151,8 +151,8 @@ engine::EpisodeLog parse_episode(const json& doc, const DatasetHeader& h, std::s
   }
   try {
     validate_episode(h, e);
-  } catch (const std::invalid_argument& ex) {
-    source.fail("", ex.what());
+  } catch (const DatasetRuleError& ex) {
+    source.fail(ex.field(), ex.message());
   }
   return e;
 }
@@ -161,70 +161,75 @@ engine::EpisodeLog parse_episode(const json& doc, const DatasetHeader& h, std::s
 
 void validate_header(const DatasetHeader& h) {
   if (h.format_version < kOldestDatasetFormatVersion || h.format_version > kDatasetFormatVersion)
-    throw std::invalid_argument("unsupported dataset format version " + std::to_string(h.format_version));
-  if (!(h.rho >= 0.0 && h.rho <= 1.0)) throw std::invalid_argument("rho " + num(h.rho) + " outside [0, 1]");
-  if (!(h.gamma > 0.0 && h.gamma <= 1.0)) throw std::invalid_argument("gamma " + num(h.gamma) + " outside (0, 1]");
-  if (h.agents.empty()) throw std::invalid_argument("no agents");
+    throw DatasetRuleError("version", "unsupported dataset format version " + std::to_string(h.format_version));
+  if (!(h.rho >= 0.0 && h.rho <= 1.0)) throw DatasetRuleError("behaviour.rho", "rho " + num(h.rho) + " outside [0, 1]");
+  if (!(h.gamma > 0.0 && h.gamma <= 1.0)) throw DatasetRuleError("gamma", "gamma " + num(h.gamma) + " outside (0, 1]");
+  if (h.agents.empty()) throw DatasetRuleError("agents", "no agents");
   for (std::size_t n = 0; n < h.agents.size(); ++n) {
     const AgentSpec& a = h.agents[n];
+    const std::string agent = "agents[" + std::to_string(n) + "]";
     if (a.observations < 1 || a.actions < 1)
-      throw std::invalid_argument("agent " + std::to_string(n) + ": observations and actions must be >= 1");
+      throw DatasetRuleError(agent, "observations and actions must be >= 1");
     if (!a.has_valid_sets()) continue;
     if (h.format_version < 2)
-      throw std::invalid_argument("agent " + std::to_string(n) + ": format version 1 carries no valid macro-action sets");
+      throw DatasetRuleError(agent + ".valid", "format version 1 carries no valid macro-action sets");
     const auto M = static_cast<std::size_t>(a.actions);
     if (a.valid.size() != static_cast<std::size_t>(a.observations) * M)
-      throw std::invalid_argument("agent " + std::to_string(n) + ": the valid-set mask has " + std::to_string(a.valid.size()) +
-                                  " entries, not observations x actions");
+      throw DatasetRuleError(agent + ".valid", "the valid-set mask has " + std::to_string(a.valid.size()) +
+                                                   " entries, not observations x actions");
     for (std::size_t o = 0; o < static_cast<std::size_t>(a.observations); ++o) {
       bool any = false;
       for (std::size_t m = 0; m < M; ++m) any = any || a.valid[o * M + m] != 0;
       if (!any)
-        throw std::invalid_argument("agent " + std::to_string(n) + ": observation " + std::to_string(o) +
-                                    " has no valid macro-action");
+        throw DatasetRuleError(agent + ".valid[" + std::to_string(o) + "]",
+                               "observation " + std::to_string(o) + " has no valid macro-action");
     }
   }
 }
 
 void validate_episode(const DatasetHeader& h, const engine::EpisodeLog& e) {
-  if (e.decisions.empty()) throw std::invalid_argument("episode without decisions");
+  if (e.decisions.empty()) throw DatasetRuleError("decisions", "episode without decisions");
   if (e.decisions.front().time != 0.0)
-    throw std::invalid_argument("the first decision is at time " + num(e.decisions.front().time) + ", not 0");
+    throw DatasetRuleError("decisions[0][0]", "the first decision is at time " + num(e.decisions.front().time) + ", not 0");
   double last = 0.0;
   for (std::size_t i = 0; i < e.decisions.size(); ++i) {
     const auto& d = e.decisions[i];
-    const std::string what = "decision " + std::to_string(i);
-    if (!std::isfinite(d.time)) throw std::invalid_argument(what + ": time is not finite");
+    // decisions[i] is [time, agent, observation, action, probability].
+    const std::string at = "decisions[" + std::to_string(i) + "]";
+    if (!std::isfinite(d.time)) throw DatasetRuleError(at + "[0]", "time is not finite");
     if (d.time < last)
-      throw std::invalid_argument(what + ": time " + num(d.time) + " goes backwards (previous " + num(last) + ")");
+      throw DatasetRuleError(at + "[0]", "time " + num(d.time) + " goes backwards (previous " + num(last) + ")");
     last = d.time;
     if (d.agent < 0 || d.agent >= static_cast<int>(h.agents.size()))
-      throw std::invalid_argument(what + ": agent " + std::to_string(d.agent) + " outside [0, " +
-                                  std::to_string(h.agents.size()) + ")");
+      throw DatasetRuleError(at + "[1]", "agent " + std::to_string(d.agent) + " outside [0, " +
+                                             std::to_string(h.agents.size()) + ")");
     const AgentSpec& a = h.agents[static_cast<std::size_t>(d.agent)];
     if (d.observation < 0 || d.observation >= a.observations)
-      throw std::invalid_argument(what + ": observation " + std::to_string(d.observation) + " outside [0, " +
-                                  std::to_string(a.observations) + ") of agent " + std::to_string(d.agent));
+      throw DatasetRuleError(at + "[2]", "observation " + std::to_string(d.observation) + " outside [0, " +
+                                             std::to_string(a.observations) + ") of agent " + std::to_string(d.agent));
     if (d.action < 0 || d.action >= a.actions)
-      throw std::invalid_argument(what + ": macro-action " + std::to_string(d.action) + " outside the " +
-                                  std::to_string(a.actions) + " macro-actions of agent " + std::to_string(d.agent));
+      throw DatasetRuleError(at + "[3]", "macro-action " + std::to_string(d.action) + " outside the " +
+                                             std::to_string(a.actions) + " macro-actions of agent " +
+                                             std::to_string(d.agent));
     if (!(d.probability > 0.0 && d.probability <= 1.0))
-      throw std::invalid_argument(what + ": behaviour probability " + num(d.probability) + " outside (0, 1]");
-    check_probability_finite(what, d.probability);
+      throw DatasetRuleError(at + "[4]", "behaviour probability " + num(d.probability) + " outside (0, 1]");
+    check_probability_finite(at + "[4]", d.probability);
     if (a.has_valid_sets() &&
         !a.valid[static_cast<std::size_t>(d.observation) * static_cast<std::size_t>(a.actions) + static_cast<std::size_t>(d.action)])
-      throw std::invalid_argument(what + ": macro-action " + std::to_string(d.action) +
-                                  " is not in the initiation set of observation " + std::to_string(d.observation));
+      throw DatasetRuleError(at + "[3]", "macro-action " + std::to_string(d.action) +
+                                             " is not in the initiation set of observation " +
+                                             std::to_string(d.observation));
   }
   check_reward_sum(e);
   last = 0.0;
   for (std::size_t i = 0; i < e.rewards.size(); ++i) {
     const auto& r = e.rewards[i];
-    const std::string what = "reward " + std::to_string(i);
-    if (!std::isfinite(r.time) || !std::isfinite(r.value))
-      throw std::invalid_argument(what + ": time or value is not finite");
+    // rewards[i] is [time, value].
+    const std::string at = "rewards[" + std::to_string(i) + "]";
+    if (!std::isfinite(r.time)) throw DatasetRuleError(at + "[0]", "time is not finite");
+    if (!std::isfinite(r.value)) throw DatasetRuleError(at + "[1]", "value is not finite");
     if (r.time < last)
-      throw std::invalid_argument(what + ": time " + num(r.time) + " goes backwards (previous " + num(last) + ")");
+      throw DatasetRuleError(at + "[0]", "time " + num(r.time) + " goes backwards (previous " + num(last) + ")");
     last = r.time;
   }
 }

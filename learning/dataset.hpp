@@ -12,6 +12,7 @@
 
 #include "engine/episode.hpp"
 #include "engine/json_input.hpp"
+#include "learning/dataset_rule_error.hpp"
 
 namespace learning {
 
@@ -55,8 +56,9 @@ struct Dataset {
   std::vector<engine::EpisodeLog> episodes;
 };
 
-// Checks a header (sizes, ranges) and an episode against it; throws std::invalid_argument with
-// the reason. The rules are listed in DATASET_FORMAT.md.
+// Checks a header (sizes, ranges) and an episode against it; throws a DatasetRuleError (a
+// std::invalid_argument) naming the field of the header or of the episode's record that breaks
+// a rule, with the reason. The rules are listed in DATASET_FORMAT.md.
 void validate_header(const DatasetHeader& header);
 void validate_episode(const DatasetHeader& header, const engine::EpisodeLog& episode);
 

@@ -10,9 +10,11 @@
 #include <string>
 
 #include "engine/episode.hpp"
+#include "learning/dataset_rule_error.hpp"
 #include "learning/memory_estimate.hpp"
 
 namespace learning {
+
 
 // Throws a std::invalid_argument naming `where` when observations x actions exceeds
 // kMaxAgentTableCells, with the memory that the tables of one controller node would need.
@@ -26,12 +28,12 @@ inline void check_table_size(const std::string& where, long long observations, l
 }
 
 // The importance weight 1/p must be finite (1e-320 is positive, but 1/p overflows).
-inline void check_probability_finite(const std::string& what, double p) {
+inline void check_probability_finite(const std::string& field, double p) {
   if (!(p >= std::numeric_limits<double>::min()) || !std::isfinite(1.0 / p) || !std::isfinite(std::log(p))) {
     char text[40];
     std::snprintf(text, sizeof text, "%.17g", p);
-    throw std::invalid_argument(what + ": behaviour probability " + std::string(text) +
-                                " is so small that its importance weight 1/p is not finite");
+    throw DatasetRuleError(field, "behaviour probability " + std::string(text) +
+                                      " is so small that its importance weight 1/p is not finite");
   }
 }
 
@@ -41,8 +43,8 @@ inline void check_reward_sum(const engine::EpisodeLog& e) {
   for (std::size_t i = 0; i < e.rewards.size(); ++i) {
     sum += e.rewards[i].value;
     if (!std::isfinite(sum))
-      throw std::invalid_argument("reward " + std::to_string(i) +
-                                  ": the rewards of the episode sum past the largest double (1.8e308)");
+      throw DatasetRuleError("rewards[" + std::to_string(i) + "][1]",
+                             "the rewards of the episode sum past the largest double (1.8e308)");
   }
 }
 

@@ -159,18 +159,18 @@ TEST_CASE("every kind of bad dataset file is rejected with its line number", "[d
   rejects(with_line(0, "\"format\":\"macdec-dataset\"", "\"format\":\"other\""), 1, ": format: expected \"macdec-dataset\" (not a dataset file?), got \"other\"");
   rejects(join(good), 1, "scenario.hash: expected the scenario hash \"another-hash\", got", std::string("another-hash"));
   rejects(with_line(0, "\"gamma\":0.9", "\"gamma\":1.5"), 1, "gamma");
-  rejects(with_line(3, "[1.5,0,0,1,0.75]", "[1.5,0,0,3,0.75]"), 4, "macro-action 3 outside");
-  rejects(with_line(3, "[1.5,0,0,1,0.75]", "[1.5,0,3,1,0.75]"), 4, "observation 3 outside");
-  rejects(with_line(3, "[1.5,0,0,1,0.75]", "[1.5,0,-1,1,0.75]"), 4, "observation -1 outside");
+  rejects(with_line(3, "[1.5,0,0,1,0.75]", "[1.5,0,0,3,0.75]"), 4, "decisions[2][3]: macro-action 3 outside");
+  rejects(with_line(3, "[1.5,0,0,1,0.75]", "[1.5,0,3,1,0.75]"), 4, "decisions[2][2]: observation 3 outside");
+  rejects(with_line(3, "[1.5,0,0,1,0.75]", "[1.5,0,-1,1,0.75]"), 4, "decisions[2][2]: observation -1 outside");
   rejects(with_line(3, "[1.5,0,0,1,0.75]", "[1.5,2,0,1,0.75]"), 4, "][1]: expected an integer in [0, 1], got 2");
-  rejects(with_line(3, "[1.5,0,0,1,0.75]", "[1.5,0,0,1,0.0]"), 4, "outside (0, 1]");
+  rejects(with_line(3, "[1.5,0,0,1,0.75]", "[1.5,0,0,1,0.0]"), 4, "decisions[2][4]: behaviour probability 0.0 outside (0, 1]");
   rejects(with_line(3, "[1.5,0,0,1,0.75]", "[1.5,0,0,1,1.25]"), 4, "outside (0, 1]");
   rejects(with_line(3, "[1.5,0,0,1,0.75]", "[1.5,0,0,1.5,0.75]"), 4, "][3]: expected an integer in [-1, 100000000], got 1.5");
   rejects(with_line(3, "[1.5,0,0,1,0.75]", "[1.5,0,0,1]"), 4, "]: expected an array of 5 items, got 4 items");
   rejects(with_line(3, "[1.5,0,0,1,0.75]", "[-0.5,0,0,1,0.75]"), 4, "goes backwards");
-  rejects(with_line(3, "[0.0,0,1,2,0.5]", "[0.25,0,1,2,0.5]"), 4, "the first decision is at time 0.25, not 0");
-  rejects(with_line(3, "[0.0,1,2,0,0.25]", "[2.0,1,2,0,0.25]"), 4, "decision 2: time 1.5 goes backwards");
-  rejects(with_line(3, "[3.0,-1.0]", "[1.0,-1.0]"), 4, "reward 1: time 1.0 goes backwards");
+  rejects(with_line(3, "[0.0,0,1,2,0.5]", "[0.25,0,1,2,0.5]"), 4, "decisions[0][0]: the first decision is at time 0.25, not 0");
+  rejects(with_line(3, "[0.0,1,2,0,0.25]", "[2.0,1,2,0,0.25]"), 4, "bad.jsonl:4: decisions[2][0]: time 1.5 goes backwards (previous 2");
+  rejects(with_line(3, "[3.0,-1.0]", "[1.0,-1.0]"), 4, "rewards[1][0]: time 1.0 goes backwards (previous 1.5)");
   rejects(with_line(3, "\"episode\":2", "\"episode\":5"), 4, "episode: expected episode number 2 (in order), got 5");
   rejects(with_line(3, "\"rewards\"", "\"prizes\""), 4, ": prizes: unknown key (known keys: \"episode\", \"decisions\", \"rewards\")");
   {
@@ -211,7 +211,7 @@ TEST_CASE("saving refuses invalid datasets and leaves no file behind", "[dataset
   d.episodes[1].decisions[2].probability = 0.0;
   const auto p = temp_file("invalid.jsonl");
   std::filesystem::remove(p);
-  CHECK_THROWS_WITH(save_dataset(d, p), Catch::Contains("episode 1") && Catch::Contains("decision 2"));
+  CHECK_THROWS_WITH(save_dataset(d, p), Catch::Contains("episode 1: decisions[2][4]: behaviour probability"));
   CHECK_FALSE(std::filesystem::exists(p));
   CHECK(test_support::temporaries_in(p.parent_path()).empty());
 }
@@ -251,7 +251,8 @@ TEST_CASE("dataset format 2 carries the initiation sets; format 1 still loads an
   rejects(with_line(0, "[[0,1],[1,2],[0,2]]", "[[0,7],[1,2],[0,2]]"), 1, "agents[0].valid[0][1]: expected an integer in [0, ");
   rejects(with_line(0, "[[0,1],[1,2],[0,2]]", "[[],[1,2],[0,2]]"), 1, "agents[0].valid[0]: expected a non-empty array, got 0 items");
   rejects(with_line(0, "[[0,1],[1,2],[0,2]]", "[[0,1],[1,2]]"), 1, "agents[0].valid: expected an array of 3 items, got 2 items");
-  rejects(with_line(0, "[[0,1],[1,2],[0,2]]", "[[1,2],[0,2],[0,1]]"), 2, "not in the initiation set");
+  rejects(with_line(0, "[[0,1],[1,2],[0,2]]", "[[1,2],[0,2],[0,1]]"), 2, "][3]: macro-action");
+  rejects(with_line(0, "[[0,1],[1,2],[0,2]]", "[[1,2],[0,2],[0,1]]"), 2, "is not in the initiation set of observation");
 
   // Version 1: the same file without sets loads, and says it carries none; with sets it is refused.
   Dataset old = d;

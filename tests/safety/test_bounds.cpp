@@ -238,7 +238,7 @@ TEST_CASE("a directory where a file is expected says 'is a directory'", "[safety
 TEST_CASE("a behaviour probability of 1e-320 is refused with its line", "[safety][bounds]") {
   const std::string text = small_dataset_with([](json& ep) { ep["decisions"][0][4] = 1e-320; });
   const std::string e = dataset_error(text);
-  CHECK_THAT(e, Catch::Contains("d.jsonl:2"));
+  CHECK_THAT(e, Catch::Contains("d.jsonl:2: decisions[0][4]: behaviour probability"));
   CHECK_THAT(e, Catch::Contains("importance weight"));
 }
 
@@ -247,8 +247,7 @@ TEST_CASE("rewards summing past 1e308 are refused with their line", "[safety][bo
     ep["rewards"] = json::array({json::array({0.0, 1.5e308}), json::array({1.0, 1.5e308})});
   });
   const std::string e = dataset_error(text);
-  CHECK_THAT(e, Catch::Contains("d.jsonl:2"));
-  CHECK_THAT(e, Catch::Contains("sum past the largest double"));
+  CHECK_THAT(e, Catch::Contains("d.jsonl:2: rewards[1][1]: the rewards of the episode sum past the largest double"));
 }
 
 TEST_CASE("controller probabilities off by 1e-7 are reported with enough digits", "[safety][bounds]") {
