@@ -123,14 +123,19 @@ class TickCounter final : public models::EpisodeObserver {
   std::vector<std::vector<double>> previous_;
 };
 
-void count_ticks(const models::Scenario& s, bool expert, int episodes) {
+// Runs episodes 0 .. episodes-1 event-driven with `observer` watching.
+void observe(const models::Scenario& s, bool expert, int episodes, models::EpisodeObserver& observer) {
   models::Simulator sim(s);
   const std::unique_ptr<models::Policy> policy = make_policy(s, expert);
   models::EpisodeResult out;
-  TickCounter counter;
   models::RunOptions options;
-  options.observer = &counter;
+  options.observer = &observer;
   for (int k = 0; k < episodes; ++k) sim.run(1, static_cast<std::uint64_t>(k), *policy, options, out);
+}
+
+void count_ticks(const models::Scenario& s, bool expert, int episodes) {
+  TickCounter counter;
+  observe(s, expert, episodes, counter);
   const double n = static_cast<double>(std::max(1LL, counter.ticks));
   std::printf("    robot control ticks whose input is unchanged: %.1f%% (%.1f%% standing still, %.1f%% moving)\n",
               100.0 * static_cast<double>(counter.unchanged) / n, 100.0 * static_cast<double>(counter.unchanged_zero) / n,
@@ -162,13 +167,8 @@ class TickRecorder final : public models::EpisodeObserver {
 // Seconds per episode of the control law's per-tick calls alone, replayed on the recorded
 // states (best of 3; see the comment at the top).
 double control_law_floor(const models::Scenario& s, bool expert, int episodes) {
-  models::Simulator sim(s);
-  const std::unique_ptr<models::Policy> policy = make_policy(s, expert);
-  models::EpisodeResult out;
   TickRecorder recorder;
-  models::RunOptions options;
-  options.observer = &recorder;
-  for (int k = 0; k < episodes; ++k) sim.run(1, static_cast<std::uint64_t>(k), *policy, options, out);
+  observe(s, expert, episodes, recorder);
 
   std::vector<models::Rect> walls = s.walls;
   for (const models::Rect& r : models::motion::boundary_walls(s.world)) walls.push_back(r);
