@@ -27,6 +27,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -93,10 +94,12 @@ Run run(const models::Scenario& s, bool expert, int episodes, const models::RunO
 }
 
 // Counts, over the robots' control ticks, those whose new held input equals (bit for bit) the
-// one it replaces, and among them those holding a zero input (standing still).
+// one it replaces, and among them those holding a zero input (standing still); and those whose
+// input moves by at most 1e-9 in every component (what a tick elision that tolerated rounding
+// could skip at best).
 class TickCounter final : public models::EpisodeObserver {
  public:
-  long long ticks = 0, unchanged = 0, unchanged_zero = 0;
+  long long ticks = 0, unchanged = 0, unchanged_zero = 0, nearly_unchanged = 0;
   void begin(const models::Scenario&, std::uint64_t, std::uint64_t, std::span<const models::Victim>) override {
     previous_.clear();
   }
@@ -114,6 +117,9 @@ class TickCounter final : public models::EpisodeObserver {
           ++unchanged;
           if (std::all_of(in.begin(), in.end(), [](double v) { return v == 0.0; })) ++unchanged_zero;
         }
+        bool near = prev.size() == in.size();
+        for (std::size_t i = 0; near && i < in.size(); ++i) near = std::abs(in[i] - prev[i]) <= 1e-9;
+        if (near) ++nearly_unchanged;
       }
       prev.assign(in.begin(), in.end());
     }
@@ -140,6 +146,8 @@ void count_ticks(const models::Scenario& s, bool expert, int episodes) {
   std::printf("    robot control ticks whose input is unchanged: %.1f%% (%.1f%% standing still, %.1f%% moving)\n",
               100.0 * static_cast<double>(counter.unchanged) / n, 100.0 * static_cast<double>(counter.unchanged_zero) / n,
               100.0 * static_cast<double>(counter.unchanged - counter.unchanged_zero) / n);
+  std::printf("    ... within 1e-9 of the input it replaces: %.1f%%\n",
+              100.0 * static_cast<double>(counter.nearly_unchanged) / n);
 }
 
 // Every robot's state and planar velocity at every control tick (after the new inputs are
