@@ -100,8 +100,13 @@ Run run(const models::Scenario& s, bool expert, int episodes, const models::RunO
 class TickCounter final : public models::EpisodeObserver {
  public:
   long long ticks = 0, unchanged = 0, unchanged_zero = 0, nearly_unchanged = 0;
-  void begin(const models::Scenario&, std::uint64_t, std::uint64_t, std::span<const models::Victim>) override {
+  // The same within 1e-9, per robot type (index as in the scenario): ticks, nearly unchanged.
+  std::vector<long long> type_ticks, type_nearly_unchanged;
+  void begin(const models::Scenario& s, std::uint64_t, std::uint64_t, std::span<const models::Victim>) override {
     previous_.clear();
+    scenario_ = &s;
+    type_ticks.resize(s.types.size(), 0);
+    type_nearly_unchanged.resize(s.types.size(), 0);
   }
   void step(double, bool control_tick, std::span<const models::RobotSnapshot> robots,
             std::span<const models::Victim>) override {
@@ -120,6 +125,9 @@ class TickCounter final : public models::EpisodeObserver {
         bool near = prev.size() == in.size();
         for (std::size_t i = 0; near && i < in.size(); ++i) near = std::abs(in[i] - prev[i]) <= 1e-9;
         if (near) ++nearly_unchanged;
+        const auto type = static_cast<std::size_t>(scenario_->robots[r].type);
+        ++type_ticks[type];
+        if (near) ++type_nearly_unchanged[type];
       }
       prev.assign(in.begin(), in.end());
     }
@@ -127,6 +135,7 @@ class TickCounter final : public models::EpisodeObserver {
 
  private:
   std::vector<std::vector<double>> previous_;
+  const models::Scenario* scenario_ = nullptr;
 };
 
 // Runs episodes 0 .. episodes-1 event-driven with `observer` watching.
@@ -146,8 +155,12 @@ void count_ticks(const models::Scenario& s, bool expert, int episodes) {
   std::printf("    robot control ticks whose input is unchanged: %.1f%% (%.1f%% standing still, %.1f%% moving)\n",
               100.0 * static_cast<double>(counter.unchanged) / n, 100.0 * static_cast<double>(counter.unchanged_zero) / n,
               100.0 * static_cast<double>(counter.unchanged - counter.unchanged_zero) / n);
-  std::printf("    ... within 1e-9 of the input it replaces: %.1f%%\n",
-              100.0 * static_cast<double>(counter.nearly_unchanged) / n);
+  std::printf("    ... within 1e-9 of the input it replaces: %.1f%% (", 100.0 * static_cast<double>(counter.nearly_unchanged) / n);
+  for (std::size_t t = 0; t < s.types.size(); ++t)
+    std::printf("%s%s %.1f%%", t ? ", " : "", s.types[t]->name().c_str(),
+                100.0 * static_cast<double>(counter.type_nearly_unchanged[t]) /
+                    static_cast<double>(std::max(1LL, counter.type_ticks[t])));
+  std::printf(")\n");
 }
 
 // Every robot's state and planar velocity at every control tick (after the new inputs are
