@@ -21,7 +21,7 @@
 // search, the event queue and the macro-action logic are left out, so the floor is below what
 // any simulator that recomputes every tick's input can cost, and the episode rate it implies is
 // an upper bound on such a simulator (ORCA's preferred velocity is the robot's heading at full
-// speed, a stand-in for the path direction).
+// speed, a stand-in for the path direction, computed outside the timed replay).
 //
 // usage: bench_sim [scenario dir] [episodes]
 #include <time.h>
@@ -163,13 +163,15 @@ void count_ticks(const models::Scenario& s, bool expert, int episodes) {
   std::printf(")\n");
 }
 
-// Every robot's state and planar velocity at every control tick (after the new inputs are
-// applied: the state the next tick's control law starts from).
+// Every robot's state, planar velocity and heading direction at every control tick (after the
+// new inputs are applied: the state the next tick's control law starts from). The heading
+// direction, ORCA's stand-in preferred direction, is computed here so that the replay does not
+// pay for a sine and cosine the simulator does not compute.
 class TickRecorder final : public models::EpisodeObserver {
  public:
   struct Tick {
     std::vector<double> state;  // per robot, concatenated
-    std::vector<models::Vec2> velocity;
+    std::vector<models::Vec2> velocity, forward;
   };
   std::vector<Tick> ticks;
   void step(double, bool control_tick, std::span<const models::RobotSnapshot> robots,
@@ -180,6 +182,8 @@ class TickRecorder final : public models::EpisodeObserver {
       const std::vector<double>& x = r.body->state();
       t.state.insert(t.state.end(), x.begin(), x.end());
       t.velocity.push_back(r.body->velocity());
+      const double h = r.body->heading();
+      t.forward.emplace_back(std::cos(h), std::sin(h));
     }
     ticks.push_back(std::move(t));
   }
@@ -231,7 +235,7 @@ double control_law_floor(const models::Scenario& s, bool expert, int episodes) {
           for (std::size_t j = 0; j < n; ++j)
             if (j != r && ugv[j] != nullptr)
               neighbors.push_back({{t.state[offset[j]], t.state[offset[j] + 1]}, t.velocity[j], ugv[j]->traits().radius});
-          const models::Vec2 preferred = limits.max_speed * models::Vec2(std::cos(x[2]), std::sin(x[2]));
+          const models::Vec2 preferred = limits.max_speed * t.forward[r];
           const models::Vec2 v = models::motion::orca_velocity(p, t.velocity[r], u.navigator.radius + u.navigator.orca_margin,
                                                                limits.max_speed, preferred, neighbors, walls,
                                                                u.navigator.orca, u.traits.control_period, workspace);
