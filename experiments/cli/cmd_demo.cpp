@@ -1,12 +1,19 @@
 // `macdec demo`: exercises the engine end to end without any domain model: a unicycle whose
 // turn rate is re-drawn from its random stream at each control event drives through a square
-// region; entries and exits are found as guard crossings and logged as events.
+// region; entries and exits are found as guard crossings and logged as events. It runs on
+// engine::run_hybrid, the loop the SAR simulator runs on, so it is also the smallest example
+// of a hybrid system built on the engine.
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <iomanip>
 #include <iostream>
+#include <span>
+#include <vector>
 
 #include "engine/continuous_system.hpp"
 #include "engine/event_queue.hpp"
+#include "engine/hybrid_run_loop.hpp"
 #include "engine/random_stream.hpp"
 #include "experiments/cli/command.hpp"
 
@@ -39,6 +46,43 @@ class Unicycle : public engine::ContinuousSystem {
   }
 };
 
+// The region [2, 4] x [-1, 1]; the guard is positive inside.
+double inside_region(std::span<const double> x) { return std::min({x[0] - 2.0, 4.0 - x[0], x[1] + 1.0, 1.0 - x[1]}); }
+
+// The unicycle and its region for engine::run_hybrid: locate() integrates a trial copy of the
+// state to the next event or to the first crossing of the region's boundary, and advance()
+// takes it (the trial ends exactly where the loop moves time to) and logs a crossing.
+class RegionCrossing final : public engine::HybridSystem {
+ public:
+  RegionCrossing(const Unicycle& robot, std::ostream& out) : robot_(robot), out_(out) {}
+  std::vector<double> state{0.0, 0.0, 0.0};
+  int crossings = 0;
+  bool done = false;
+
+  engine::GuardCrossing locate(engine::SimTime t0, engine::SimTime t_end) override {
+    trial_ = state;
+    const engine::IntegrationResult hit =
+        engine::integrate(robot_, trial_, t0, t_end, std::span(&guard_, 1), {}, workspace_);
+    return {hit.time, hit.guard >= 0};
+  }
+  void advance(engine::SimTime t, bool crossing) override {
+    state.swap(trial_);
+    if (!crossing) return;
+    inside_ = !inside_;
+    ++crossings;
+    out_ << "t=" << t << "  " << (inside_ ? "enter" : "exit ") << "     at (" << state[0] << ", " << state[1] << ")\n";
+  }
+  bool finished() const override { return done; }
+
+ private:
+  const Unicycle& robot_;
+  std::ostream& out_;
+  const engine::GuardFunction guard_ = inside_region;
+  bool inside_ = false;
+  std::vector<double> trial_;
+  engine::IntegrationWorkspace workspace_;
+};
+
 }  // namespace
 
 int run_demo(const std::vector<std::string>& args) {
@@ -55,38 +99,24 @@ int run_demo(const std::vector<std::string>& args) {
   engine::EventQueue queue;
   engine::RandomStream control_stream(seed, {0, 1});
   Unicycle robot;
-  std::vector<double> state{0.0, 0.0, 0.0};
-  // The region [2, 4] x [-1, 1]; the guard is positive inside.
-  const engine::GuardFunction inside = [](std::span<const double> x) {
-    return std::min({x[0] - 2.0, 4.0 - x[0], x[1] + 1.0, 1.0 - x[1]});
-  };
-  bool is_inside = false;
-  int crossings = 0, controls = 0;
   std::cout << std::fixed << std::setprecision(6);
+  RegionCrossing system(robot, std::cout);
+  int controls = 0;
 
+  // Control events every second up to the duration; the end after any event at that instant.
+  constexpr engine::EventPriority kControl = 1, kEnd = 2;
   std::function<void()> control = [&] {
     robot.turn_rate = control_stream.uniform(-0.8, 0.8);
     ++controls;
     std::cout << "t=" << queue.now() << "  control   turn_rate=" << robot.turn_rate << "\n";
-    if (queue.now() + 1.0 <= duration) queue.schedule(queue.now() + 1.0, 1, control);
+    if (queue.now() + 1.0 <= duration) queue.schedule(queue.now() + 1.0, kControl, control);
   };
-  queue.schedule(0.0, 1, control);
+  queue.schedule(0.0, kControl, control);
+  queue.schedule(duration, kEnd, [&] { system.done = true; });
+  engine::run_hybrid(queue, system);
 
-  double t = 0.0;
-  while (t < duration) {
-    const double t_next = std::min(queue.next_time(), duration);
-    const auto hit = engine::integrate(robot, state, t, t_next, std::span(&inside, 1));
-    t = hit.time;
-    if (hit.guard >= 0) {
-      is_inside = !is_inside;
-      ++crossings;
-      std::cout << "t=" << t << "  " << (is_inside ? "enter" : "exit ") << "     at (" << state[0] << ", "
-                << state[1] << ")\n";
-      continue;
-    }
-    queue.run_until(t);
-  }
-  std::cout << "done: " << controls << " control events, " << crossings << " region crossings, final pose ("
+  const std::vector<double>& state = system.state;
+  std::cout << "done: " << controls << " control events, " << system.crossings << " region crossings, final pose ("
             << state[0] << ", " << state[1] << ", " << state[2] << ")\n";
   return 0;
 }
