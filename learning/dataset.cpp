@@ -194,29 +194,30 @@ void validate_episode(const DatasetHeader& h, const engine::EpisodeLog& e) {
   double last = 0.0;
   for (std::size_t i = 0; i < e.decisions.size(); ++i) {
     const auto& d = e.decisions[i];
-    // decisions[i] is [time, agent, observation, action, probability].
-    const std::string at = "decisions[" + std::to_string(i) + "]";
-    if (!std::isfinite(d.time)) throw DatasetRuleError(at + "[0]", "time is not finite");
+    // decisions[i] is [time, agent, observation, action, probability]; the path of item k is
+    // built only when a rule breaks.
+    auto at = [i](int k) { return "decisions[" + std::to_string(i) + "][" + std::to_string(k) + "]"; };
+    if (!std::isfinite(d.time)) throw DatasetRuleError(at(0), "time is not finite");
     if (d.time < last)
-      throw DatasetRuleError(at + "[0]", "time " + num(d.time) + " goes backwards (previous " + num(last) + ")");
+      throw DatasetRuleError(at(0), "time " + num(d.time) + " goes backwards (previous " + num(last) + ")");
     last = d.time;
     if (d.agent < 0 || d.agent >= static_cast<int>(h.agents.size()))
-      throw DatasetRuleError(at + "[1]", "agent " + std::to_string(d.agent) + " outside [0, " +
+      throw DatasetRuleError(at(1), "agent " + std::to_string(d.agent) + " outside [0, " +
                                              std::to_string(h.agents.size()) + ")");
     const AgentSpec& a = h.agents[static_cast<std::size_t>(d.agent)];
     if (d.observation < 0 || d.observation >= a.observations)
-      throw DatasetRuleError(at + "[2]", "observation " + std::to_string(d.observation) + " outside [0, " +
+      throw DatasetRuleError(at(2), "observation " + std::to_string(d.observation) + " outside [0, " +
                                              std::to_string(a.observations) + ") of agent " + std::to_string(d.agent));
     if (d.action < 0 || d.action >= a.actions)
-      throw DatasetRuleError(at + "[3]", "macro-action " + std::to_string(d.action) + " outside the " +
+      throw DatasetRuleError(at(3), "macro-action " + std::to_string(d.action) + " outside the " +
                                              std::to_string(a.actions) + " macro-actions of agent " +
                                              std::to_string(d.agent));
     if (!(d.probability > 0.0 && d.probability <= 1.0))
-      throw DatasetRuleError(at + "[4]", "behaviour probability " + num(d.probability) + " outside (0, 1]");
-    check_probability_finite(at + "[4]", d.probability);
+      throw DatasetRuleError(at(4), "behaviour probability " + num(d.probability) + " outside (0, 1]");
+    check_probability_finite([&] { return at(4); }, d.probability);
     if (a.has_valid_sets() &&
         !a.valid[static_cast<std::size_t>(d.observation) * static_cast<std::size_t>(a.actions) + static_cast<std::size_t>(d.action)])
-      throw DatasetRuleError(at + "[3]", "macro-action " + std::to_string(d.action) +
+      throw DatasetRuleError(at(3), "macro-action " + std::to_string(d.action) +
                                              " is not in the initiation set of observation " +
                                              std::to_string(d.observation));
   }
@@ -225,11 +226,11 @@ void validate_episode(const DatasetHeader& h, const engine::EpisodeLog& e) {
   for (std::size_t i = 0; i < e.rewards.size(); ++i) {
     const auto& r = e.rewards[i];
     // rewards[i] is [time, value].
-    const std::string at = "rewards[" + std::to_string(i) + "]";
-    if (!std::isfinite(r.time)) throw DatasetRuleError(at + "[0]", "time is not finite");
-    if (!std::isfinite(r.value)) throw DatasetRuleError(at + "[1]", "value is not finite");
+    auto at = [i](int k) { return "rewards[" + std::to_string(i) + "][" + std::to_string(k) + "]"; };
+    if (!std::isfinite(r.time)) throw DatasetRuleError(at(0), "time is not finite");
+    if (!std::isfinite(r.value)) throw DatasetRuleError(at(1), "value is not finite");
     if (r.time < last)
-      throw DatasetRuleError(at + "[0]", "time " + num(r.time) + " goes backwards (previous " + num(last) + ")");
+      throw DatasetRuleError(at(0), "time " + num(r.time) + " goes backwards (previous " + num(last) + ")");
     last = r.time;
   }
 }

@@ -15,7 +15,6 @@
 
 namespace learning {
 
-
 // Throws a std::invalid_argument naming `where` when observations x actions exceeds
 // kMaxAgentTableCells, with the memory that the tables of one controller node would need.
 inline void check_table_size(const std::string& where, long long observations, long long actions) {
@@ -27,12 +26,14 @@ inline void check_table_size(const std::string& where, long long observations, l
                                 std::to_string(kMaxAgentTableCells) + " cells per agent are accepted");
 }
 
-// The importance weight 1/p must be finite (1e-320 is positive, but 1/p overflows).
-inline void check_probability_finite(const std::string& field, double p) {
+// The importance weight 1/p must be finite (1e-320 is positive, but 1/p overflows). `field()`
+// gives the value's path, built only when the check fails (it runs for every decision).
+template <class Field>
+void check_probability_finite(const Field& field, double p) {
   if (!(p >= std::numeric_limits<double>::min()) || !std::isfinite(1.0 / p) || !std::isfinite(std::log(p))) {
     char text[40];
     std::snprintf(text, sizeof text, "%.17g", p);
-    throw DatasetRuleError(field, "behaviour probability " + std::string(text) +
+    throw DatasetRuleError(field(), "behaviour probability " + std::string(text) +
                                       " is so small that its importance weight 1/p is not finite");
   }
 }

@@ -251,8 +251,8 @@ TEST_CASE("dataset format 2 carries the initiation sets; format 1 still loads an
   rejects(with_line(0, "[[0,1],[1,2],[0,2]]", "[[0,7],[1,2],[0,2]]"), 1, "agents[0].valid[0][1]: expected an integer in [0, ");
   rejects(with_line(0, "[[0,1],[1,2],[0,2]]", "[[],[1,2],[0,2]]"), 1, "agents[0].valid[0]: expected a non-empty array, got 0 items");
   rejects(with_line(0, "[[0,1],[1,2],[0,2]]", "[[0,1],[1,2]]"), 1, "agents[0].valid: expected an array of 3 items, got 2 items");
-  rejects(with_line(0, "[[0,1],[1,2],[0,2]]", "[[1,2],[0,2],[0,1]]"), 2, "][3]: macro-action");
-  rejects(with_line(0, "[[0,1],[1,2],[0,2]]", "[[1,2],[0,2],[0,1]]"), 2, "is not in the initiation set of observation");
+  rejects(with_line(0, "[[0,1],[1,2],[0,2]]", "[[1,2],[0,2],[0,1]]"), 2,
+          "decisions[0][3]: macro-action 1 is not in the initiation set of observation 1");
 
   // Version 1: the same file without sets loads, and says it carries none; with sets it is refused.
   Dataset old = d;
