@@ -51,6 +51,8 @@
 namespace {
 
 std::atomic<long long> g_allocations{0};
+// Where the control-law replay leaves its results, so that the compiler keeps the work.
+volatile double g_replay_sink = 0.0;
 
 double cpu_seconds() {
   timespec ts{};
@@ -252,7 +254,7 @@ double control_law_floor(const models::Scenario& s, bool expert, int episodes) {
     }
     best = std::min(best, cpu_seconds() - t0);
   }
-  if (sink == 12345.678) std::printf(" ");  // keeps the replay from being optimised away
+  g_replay_sink = sink;
   return best / episodes;
 }
 
@@ -280,7 +282,8 @@ int main(int argc, char** argv) {
       std::printf("  event-driven          %7.0f episodes/s/core  (%.3f ms/episode, %.1f heap allocations/episode)\n",
                   1.0 / e.seconds_per_episode, 1e3 * e.seconds_per_episode, e.allocations_per_episode);
       count_ticks(s, expert, std::max(20, episodes / 5));
-      const double floor = control_law_floor(s, expert, episodes);
+      // At most 300 episodes are recorded for the replay (about 64 MB of states).
+      const double floor = control_law_floor(s, expert, std::min(episodes, 300));
       std::printf("    control-law floor (the per-tick calls alone, replayed): %.3f ms/episode = %.0f%% of the "
                   "event-driven run;\n      no simulator that recomputes every tick's input runs more than %.0f "
                   "episodes/s/core here\n",
