@@ -6,9 +6,10 @@ add_library(macdec_experiments
   progress.cpp
   episode_runner.cpp
   data_collection.cpp
+  learn_request.cpp
   on_policy.cpp
   controller_policy.cpp
-  slot_scorers.cpp
+  sweep/algorithms.cpp
   sweep/sweep_config.cpp
   sweep/records.cpp
   sweep/summary.cpp

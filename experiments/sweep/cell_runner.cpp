@@ -14,10 +14,10 @@
 #include "engine/random_stream.hpp"
 #include "experiments/controller_policy.hpp"
 #include "experiments/on_policy.hpp"
-#include "experiments/slot_scorers.hpp"
 #include "learning/estimators.hpp"
 #include "learning/frequency_baseline.hpp"
 #include "learning/isem.hpp"
+#include "learning/learner.hpp"
 #include "learning/off_policy.hpp"
 #include "learning/reward_weights.hpp"
 #include "learning/valid_sets.hpp"
@@ -31,60 +31,45 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 
 learning::JointController learn(const SweepConfig& config, const CellKey& key, const models::Scenario& scenario,
                                 const PreparedData& data, SharedRuns& shared, engine::ThreadPool& pool,
-                                CellMetrics& m) {
-  if (key.algorithm == Algorithm::frequency) {
-    m.poem_runs = 0;
-    return learning::frequency_controller(data.train, data.train.valid);
-  }
-  learning::IsemConfig isem;
-  isem.slots = key.M;  // learning::poem_slots for PoEM cells (enumerate_cells)
-  isem.epsilon = config.isem.epsilon;
-  isem.epsilon_mode = learning::parse_epsilon_mode(config.isem.epsilon_mode);
-  isem.max_iterations = config.isem.t_max;
-  isem.seed = seed_for(config, key.repetition, SeedPurpose::learning);
-  isem.restrict_to_initiation_sets = config.restrict_to_initiation_sets;
-  // Rollouts draw from (repetition, slot, iteration) streams used for nothing else.
-  isem.score = slot_scorer(selection_name(key.algorithm), data.eval, config.restrict_to_initiation_sets, &scenario,
-                           seed_for(config, key.repetition, SeedPurpose::rollouts),
-                           static_cast<std::size_t>(config.isem.rollout_episodes), pool);
-  isem.poem = poem_config(config.poem);
+                                CellMetrics& m, bool& scored_eval) {
+  const learning::Learner& learner = learner_of(key.algorithm);
+  learning::LearnerRun run;
+  run.train = &data.train;
+  run.eval = &data.eval;
+  run.nodes = {key.Q};
+  run.slots = key.M;  // learning::poem_slots for PoEM cells (enumerate_cells)
+  run.selection = selection_name(key.algorithm);
+  run.seeds.learning = seed_for(config, key.repetition, SeedPurpose::learning);
+  // Rollouts and a simulating learner's episodes draw from streams used for nothing else.
+  run.seeds.rollouts = seed_for(config, key.repetition, SeedPurpose::rollouts);
+  run.seeds.simulation = seed_for(config, key.repetition, SeedPurpose::simulation);
+  run.restrict_to_initiation_sets = config.restrict_to_initiation_sets;
+  run.rollout_return = [&scenario, &pool](const learning::JointController& c, std::uint64_t seed, std::size_t episodes) {
+    return evaluate_on_policy(scenario, controller_policy_factory(std::make_shared<const learning::JointController>(c)),
+                              seed, episodes, pool)
+        .discounted_return.mean;
+  };
+  run.pool = &pool;
   // The run holds one controller (its per-iteration objectives are negligible beside it).
   const std::size_t run_bytes = controller_bytes(data.train.shapes(std::vector<int>{key.Q}));
-  isem.share_run = [&shared, &key, run_bytes](int slot, int iteration,
-                                              const std::function<learning::PoemResult()>& run) {
-    if (slot != 0 || iteration != 1) return run();
-    return shared.first_run.get(FirstRunKey(key.rho, key.repetition, key.K, key.Q), run_bytes, run);
+  run.share_run = [&shared, &key, run_bytes](int slot, int iteration, const std::function<learning::PoemResult()>& go) {
+    if (slot != 0 || iteration != 1) return go();
+    return shared.first_run.get(FirstRunKey(key.rho, key.repetition, key.K, key.Q), run_bytes, go);
   };
-  const int nodes[] = {key.Q};
-  const learning::IsemResult result = learning::run_isem(data.train, data.eval, nodes, isem, pool);
-  for (const auto& it : result.iterations) {
-    for (const auto& run : it.runs) {
-      m.poem_iterations += run.poem.iterations;
-      ++m.poem_runs;
-    }
-    m.best_eval_per_iteration.push_back(it.best_value.value);
-  }
-  m.isem_iterations = static_cast<int>(result.iterations.size());
-  m.isem_restarts = m.poem_runs - isem.slots;
-  m.eval_value = result.best_value.value;
-  return result.best;
+  learning::LearnerResult result = learner.learn(config.settings_of(learner), run);
+  m.poem_iterations = result.poem_iterations;
+  m.poem_runs = result.poem_runs;
+  m.isem_restarts = result.isem_restarts;
+  m.isem_iterations = result.isem_iterations;
+  m.best_eval_per_iteration = std::move(result.best_eval_per_iteration);
+  m.simulated_episodes = result.simulated_episodes;
+  scored_eval = result.eval_value.has_value();
+  if (scored_eval) m.eval_value = *result.eval_value;
+  m.curve = std::move(result.curve);
+  return std::move(result.controller);
 }
 
 }  // namespace
-
-learning::PoemConfig poem_config(const PoemSettings& settings) {
-  learning::PoemConfig p;
-  p.tolerance = settings.tolerance;
-  p.max_iterations = settings.max_iterations;
-  p.weights = learning::parse_reward_weights(settings.weights);
-  p.weight_clip = settings.weight_clip;
-  p.temper = settings.temper;
-  p.temper_schedule = learning::parse_temper_schedule(settings.temper_schedule);
-  p.temper_iterations = settings.temper_iterations;
-  p.prior = settings.prior;
-  learning::validate(p);
-  return p;
-}
 
 FirstRunKey::FirstRunKey(double rho_, int repetition_, int K_, int Q_)
     : rho(rho_), repetition(repetition_), K(K_), Q(Q_) {
@@ -95,11 +80,12 @@ FirstRunKey::FirstRunKey(double rho_, int repetition_, int K_, int Q_)
 }
 
 std::optional<CellKey> same_record_as(const SweepConfig& config, const CellKey& key) {
-  if (key.algorithm != Algorithm::isem || key.M != learning::poem_slots) return std::nullopt;
-  if (std::find(config.algorithms.begin(), config.algorithms.end(), Algorithm::poem) == config.algorithms.end())
+  const Algorithm isem_eq1 = algorithm_named("isem"), poem_algorithm = algorithm_named("poem");
+  if (key.algorithm != isem_eq1 || key.M != learning::poem_slots) return std::nullopt;
+  if (std::find(config.algorithms.begin(), config.algorithms.end(), poem_algorithm) == config.algorithms.end())
     return std::nullopt;
   CellKey poem = key;
-  poem.algorithm = Algorithm::poem;
+  poem.algorithm = poem_algorithm;
   return poem;
 }
 
@@ -107,6 +93,15 @@ CellRecord alias_record(const CellRecord& source, const CellKey& key) {
   CellRecord r = source;
   r.key = key;
   return r;
+}
+
+std::map<CellKey, CellRecord> with_simulated_episodes(const SweepConfig& config, const std::map<CellKey, CellRecord>& records) {
+  std::map<CellKey, CellRecord> out = records;
+  for (auto& [key, r] : out)
+    if (std::string(selection_name(key.algorithm)) == "rollouts")
+      r.metrics.simulated_episodes = static_cast<std::uint64_t>(r.metrics.poem_runs) *
+                                     static_cast<std::uint64_t>(config.isem().rollout_episodes);
+  return out;
 }
 
 CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models::Scenario& scenario, DataCache& cache,
@@ -119,7 +114,8 @@ CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models:
 
   const auto t_learn = Clock::now();
   const auto prepared = cache.prepared(key.rho, key.repetition, key.K);
-  const learning::JointController best = learn(config, key, scenario, *prepared, shared, pool, m);
+  bool learner_scored_eval = false;
+  const learning::JointController best = learn(config, key, scenario, *prepared, shared, pool, m, learner_scored_eval);
   m.learn_seconds = seconds_since(t_learn);
 
   const auto t_eval = Clock::now();
@@ -134,7 +130,8 @@ CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models:
   for (const auto& e : learning::estimate(data->test, executed, estimators))
     m.estimates[std::string(learning::estimator_name(e.estimator))] = {
         e.defined ? e.value : std::nan(""), e.log_abs_value, e.sign, e.effective_sample_size, e.largest_episode_share};
-  if (key.algorithm == Algorithm::frequency) m.eval_value = learning::evaluate_off_policy(prepared->eval, executed).value;
+  // A learner that scores nothing on D_eval gets eq. 1 there, of the executed controller.
+  if (!learner_scored_eval) m.eval_value = learning::evaluate_off_policy(prepared->eval, executed).value;
 
   // The learned controller is simulated (the executor applies the initiation sets itself).
   const auto controller = std::make_shared<const learning::JointController>(best);

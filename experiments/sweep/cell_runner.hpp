@@ -1,4 +1,5 @@
 #pragma once
+#include <map>
 #include <optional>
 // One (cell, repetition) of a sweep: takes the repetition's datasets, learns (PoEM, an iSEM
 // variant, or the frequency baseline), evaluates the executed controller off-policy on D_test
@@ -12,9 +13,6 @@
 #include "models/scenario.hpp"
 
 namespace experiments {
-
-// The PoEM settings of a sweep as the learner's config (validated; throws std::invalid_argument).
-learning::PoemConfig poem_config(const PoemSettings& settings);
 
 // The cell whose record this cell's equals, when the sweep runs both: iSEM with eq. 1 selection
 // and M = 1 is PoEM (the same start, the same run, the same score), so its record is the PoEM
@@ -45,6 +43,11 @@ struct SharedRuns {
   OnPolicyMemo onpolicy;
   ResultMemo<FirstRunKey, learning::PoemResult> first_run;
 };
+
+// The records with every learner's simulated episodes filled in: a simulating learner's record
+// holds them; iSEM selecting by rollouts simulated rollout_episodes per PoEM run (its slot
+// scores), which its record implies; batch learners simulated none.
+std::map<CellKey, CellRecord> with_simulated_episodes(const SweepConfig& config, const std::map<CellKey, CellRecord>& records);
 
 CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models::Scenario& scenario, DataCache& cache,
                     SharedRuns& shared, engine::ThreadPool& pool);

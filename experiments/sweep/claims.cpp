@@ -11,6 +11,11 @@ namespace experiments {
 
 namespace {
 
+// The paper's learner and the baseline, the two references of the claims.
+Algorithm poem_algorithm() { return algorithm_named("poem"); }
+Algorithm frequency_algorithm() { return algorithm_named("frequency"); }
+
+
 using Records = std::map<CellKey, CellRecord>;
 using Getter = double (*)(const CellMetrics&);
 
@@ -167,7 +172,7 @@ ClaimResult claim_c1(const Context& x) {
     if (!has_nodes(a)) continue;
     for (double rho : x.rhos)
       for (int Q : x.Qs)
-        for (int M : (a == Algorithm::poem ? std::set<int>{1} : x.Ms)) {
+        for (int M : (a == poem_algorithm() ? std::set<int>{1} : x.Ms)) {
           const Statistic s_lo = stat_of(x.values({a, rho, lo, M, Q})), s_hi = stat_of(x.values({a, rho, hi, M, Q}));
           if (s_lo.n == 0 || s_hi.n == 0) continue;
           count(c, independent(s_lo, s_hi, x.judge),
@@ -183,9 +188,9 @@ ClaimResult claim_c2(const Context& x) {
   ClaimResult c{"C2", "at the same K, iSEM is better than PoEM", x.metric,
                 "per iSEM variant and cell (rho, K, Q, M > 1): paired difference iSEM - PoEM over repetitions", {},
                 0, 0, 0, {}};
-  if (!x.has(Algorithm::poem)) return c;
+  if (!x.has(poem_algorithm())) return c;
   for_each_isem_cell(x, [&](Algorithm v, double rho, int K, int Q, int M) {
-    const auto cmp = paired(x.values({Algorithm::poem, rho, K, 1, Q}), x.values({v, rho, K, M, Q}), x.judge);
+    const auto cmp = paired(x.values({poem_algorithm(), rho, K, 1, Q}), x.values({v, rho, K, M, Q}), x.judge);
     if (cmp.diff.n > 0) count(c, cmp, std::string(algorithm_name(v)) + " " + where(rho, K, M, Q));
   });
   return c;
@@ -221,7 +226,7 @@ ClaimResult claim_c4(const Context& x) {
                 "per iSEM variant and (rho, K, M > 1): iSEM - PoEM better (paired) at every Q, and the mean gap at "
                 "the largest Q below that at the smallest",
                 {}, 0, 0, 0, {}};
-  if (!x.has(Algorithm::poem) || x.Qs.size() < 2) return c;
+  if (!x.has(poem_algorithm()) || x.Qs.size() < 2) return c;
   for (Algorithm v : x.isem_variants)
     for (double rho : x.rhos)
       for (int K : x.Ks)
@@ -229,7 +234,7 @@ ClaimResult claim_c4(const Context& x) {
           bool all_better = true, all_same = true;
           std::vector<double> gaps;
           for (int Q : x.Qs) {
-            const auto cmp = paired(x.values({Algorithm::poem, rho, K, 1, Q}), x.values({v, rho, K, M, Q}), x.judge);
+            const auto cmp = paired(x.values({poem_algorithm(), rho, K, 1, Q}), x.values({v, rho, K, M, Q}), x.judge);
             if (cmp.diff.n == 0) continue;
             all_better = all_better && cmp.outcome == Outcome::better;
             all_same = all_same && cmp.outcome == Outcome::no_difference;
@@ -253,9 +258,9 @@ ClaimResult claim_c5(const Context& x) {
                 "per iSEM variant and cell (rho, K, Q, M > 1): iSEM's standard deviation over repetitions is below "
                 "PoEM's by at least the threshold (both below it: no difference)",
                 {}, 0, 0, 0, {}};
-  if (!x.has(Algorithm::poem)) return c;
+  if (!x.has(poem_algorithm())) return c;
   for_each_isem_cell(x, [&](Algorithm v, double rho, int K, int Q, int M) {
-    const Statistic is = stat_of(x.values({v, rho, K, M, Q})), po = stat_of(x.values({Algorithm::poem, rho, K, 1, Q}));
+    const Statistic is = stat_of(x.values({v, rho, K, M, Q})), po = stat_of(x.values({poem_algorithm(), rho, K, 1, Q}));
     if (is.n < 2 || po.n < 2) return;
     const double thr = x.judge.threshold(is.sd, po.sd);
     count(c, po.sd - is.sd >= thr, std::abs(po.sd - is.sd) < thr,
@@ -270,12 +275,12 @@ ClaimResult claim_frequency(const Context& x) {
   ClaimResult c{"frequency", "a learned controller beats the frequency baseline (most frequent macro-action per "
                 "observation in D_train)",
                 x.metric, "per learner group: paired difference learner - frequency over repetitions", {}, 0, 0, 0, {}};
-  if (!x.has(Algorithm::frequency)) return c;
+  if (!x.has(frequency_algorithm())) return c;
   std::set<GroupKey> groups;
   for (const auto& [key, r] : x.records)
     if (has_nodes(key.algorithm)) groups.insert(group_of(key));
   for (const auto& g : groups) {
-    const auto cmp = paired(x.values({Algorithm::frequency, g.rho, g.K, 1, 1}), x.values(g), x.judge);
+    const auto cmp = paired(x.values({frequency_algorithm(), g.rho, g.K, 1, 1}), x.values(g), x.judge);
     if (cmp.diff.n == 0) continue;
     count(c, cmp, std::string(algorithm_name(g.algorithm)) + " " + where(g.rho, g.K, g.M, g.Q));
   }
@@ -369,8 +374,8 @@ std::string head_to_head_markdown(const Records& records, const std::vector<Refe
           // The learners of this cell: PoEM (M = 1), the iSEM variants at M, and the baseline.
           std::vector<GroupKey> learners;
           for (Algorithm a : x.algorithms) {
-            const GroupKey g = a == Algorithm::frequency ? GroupKey{a, rho, K, 1, 1}
-                               : a == Algorithm::poem    ? GroupKey{a, rho, K, 1, Q}
+            const GroupKey g = a == frequency_algorithm() ? GroupKey{a, rho, K, 1, 1}
+                               : a == poem_algorithm()    ? GroupKey{a, rho, K, 1, Q}
                                                          : GroupKey{a, rho, K, M, Q};
             if (!x.values(g).empty()) learners.push_back(g);
           }

@@ -23,9 +23,11 @@ namespace experiments {
 
 // Streams of a repetition, by purpose; the same for every cell of the repetition, so PoEM and
 // iSEM (and every K, M, Q) of a repetition see the same data and the same first sample.
-// `rollouts` (iSEM's selection by simulated returns) is disjoint from every other use.
+// `rollouts` (iSEM's selection by simulated returns) and `simulation` (mcem's collection and
+// validation episodes) are disjoint from every other use.
 enum class SeedPurpose : std::uint64_t {
-  train = 1, eval = 2, test = 3, onpolicy = 4, learning = 5, reference = 6, rollouts = 7
+  train = 1, eval = 2, test = 3, onpolicy = 4, learning = 5, reference = 6, rollouts = 7,
+  simulation = 8  // a simulating learner's own episodes (mcem)
 };
 std::uint64_t seed_for(const SweepConfig& c, int repetition, SeedPurpose purpose);
 

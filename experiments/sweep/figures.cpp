@@ -37,19 +37,6 @@ std::string axis_label(SweepAxis x) {
   return "";
 }
 
-std::string learner_label(Algorithm a) {
-  switch (a) {
-    case Algorithm::poem: return "PoEM";
-    case Algorithm::isem: return "iSEM (select by eq. 1)";
-    case Algorithm::frequency: return "frequency baseline";
-    case Algorithm::isem_wis: return "iSEM (select by WIS)";
-    case Algorithm::isem_wpdis: return "iSEM (select by WPDIS)";
-    case Algorithm::isem_clipped: return "iSEM (select by clipped IS)";
-    case Algorithm::isem_rollouts: return "iSEM (select by rollouts, not batch)";
-  }
-  return algorithm_name(a);
-}
-
 std::string quote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) out += (c == '"' ? std::string("\\\"") : std::string(1, c));
@@ -101,6 +88,23 @@ FigureSeries collect_series(const std::vector<SummaryRow>& rows, SweepAxis x, co
     if (x != SweepAxis::M && is_isem(g.algorithm) && Ms.size() > 1) s << " M=" << g.M;
     return s.str();
   };
+  // Every learner's simulated episodes beside its name (0 for batch learners): the cost of its
+  // value. A series spans its x values, so it shows their range.
+  std::map<std::string, std::pair<double, double>> simulated;
+  for (const auto& r : rows) {
+    const auto it = r.metrics.find("simulated_episodes");
+    const double v = it == r.metrics.end() || it->second.n == 0 ? 0.0 : it->second.mean;
+    auto [at, fresh] = simulated.try_emplace(series_name(r.group), v, v);
+    if (!fresh) at->second = {std::min(at->second.first, v), std::max(at->second.second, v)};
+  }
+  auto with_cost = [&](const std::string& name) {
+    const auto [lo, hi] = simulated.at(name);
+    std::ostringstream s;
+    s << name << " [simulated episodes " << std::setprecision(6) << lo;
+    if (hi > lo) s << "-" << hi;
+    s << "]";
+    return s.str();
+  };
   FigureSeries out;
   for (const auto& r : rows) {
     const auto it = r.metrics.find(metric);
@@ -108,11 +112,12 @@ FigureSeries collect_series(const std::vector<SummaryRow>& rows, SweepAxis x, co
     if (it->second.n == 0) continue;  // undefined for every repetition
     const bool constant = (x == SweepAxis::M && !is_isem(r.group.algorithm)) ||
                           (x == SweepAxis::Q && !has_nodes(r.group.algorithm));
+    const std::string name = with_cost(series_name(r.group));
     if (constant) {
-      out.flat[series_name(r.group) + (r.group.algorithm == Algorithm::poem ? " (M = 1)" : "")] = it->second.mean;
+      out.flat[name + (r.group.algorithm == algorithm_named("poem") ? " (M = 1)" : "")] = it->second.mean;
       continue;
     }
-    out.points[series_name(r.group)][axis_value(r.group, x)] = {it->second.mean, it->second.sd};
+    out.points[name][axis_value(r.group, x)] = {it->second.mean, it->second.sd};
   }
   for (const auto& [name, points] : out.points)
     for (const auto& [xv, ms] : points) {
@@ -223,6 +228,63 @@ FigureFiles draw_figure(const std::vector<SummaryRow>& all_rows, const std::vect
   write_file_atomically(files.script, figure_script(spec, metric, stem, series, references));
   run_gnuplot(dir, stem);
   return files;
+}
+
+bool draw_curve_figure(const std::map<CellKey, CellRecord>& records, const std::vector<ReferenceRow>& references,
+                       const std::string& dir, const std::string& stem) {
+  // (learner, rho, K, Q) -> iteration -> the repetitions' (episodes, value).
+  std::map<GroupKey, std::map<std::size_t, std::vector<std::pair<double, double>>>> curves;
+  std::map<std::pair<double, int>, std::vector<double>> baseline;  // (rho, K) -> on-policy values
+  for (const auto& [key, r] : records) {
+    if (key.algorithm == algorithm_named("frequency")) baseline[{key.rho, key.K}].push_back(r.metrics.onpolicy_value);
+    for (std::size_t i = 0; i < r.metrics.curve.size(); ++i)
+      curves[group_of(key)][i].push_back(
+          {static_cast<double>(r.metrics.curve[i].simulated_episodes), r.metrics.curve[i].value});
+  }
+  if (curves.empty()) return false;
+  std::ostringstream data, gp;
+  data << std::setprecision(10);
+  gp << std::setprecision(10);
+  std::vector<std::string> plots;
+  std::size_t index = 0;
+  for (const auto& [g, iterations] : curves) {
+    std::ostringstream name;
+    name << learner_label(g.algorithm) << " rho=" << g.rho << " K=" << g.K << " Q=" << g.Q;
+    data << "# " << name.str() << ": simulated episodes, mean and sd of the validation value over repetitions\n";
+    for (const auto& [i, points] : iterations) {
+      std::vector<double> xs, ys;
+      for (const auto& [xv, yv] : points) {
+        xs.push_back(xv);
+        ys.push_back(yv);
+      }
+      const Statistic sx = summarize(xs), sy = summarize(ys);
+      data << sx.mean << " " << sy.mean << " " << sy.sd << "\n";
+    }
+    data << "\n\n";
+    plots.push_back("'" + stem + ".dat' index " + std::to_string(index++) + " using 1:2:3 with yerrorlines lw 2 title " +
+                    quote(name.str()));
+  }
+  for (const auto& [at, values] : baseline) {
+    std::ostringstream name;
+    name << "frequency baseline rho=" << at.first << " K=" << at.second << " (on-policy)";
+    plots.push_back(std::to_string(summarize(values).mean) + " with lines dt 2 lw 2 title " + quote(name.str()));
+  }
+  for (const auto& ref : references)
+    if (ref.policy == "expert")
+      plots.push_back(std::to_string(ref.onpolicy_value.mean) + " with lines dt 3 lw 1 title " + quote("expert (on-policy)"));
+  gp << "# Regenerate with: gnuplot " << stem << ".gp (run inside this folder)\n";
+  gp << "set title " << quote("learning curves of the learners that simulate") << " noenhanced\n";
+  gp << "set xlabel " << quote("simulated episodes") << " noenhanced\n";
+  gp << "set ylabel " << quote("value of the current controller (mean return, validation episodes)") << " noenhanced\n";
+  gp << "set key below maxrows 4 noenhanced\nset grid\n";
+  std::string plot_cmd = "plot ";
+  for (std::size_t i = 0; i < plots.size(); ++i) plot_cmd += (i ? ", \\\n     " : "") + plots[i];
+  gp << "set terminal pngcairo size 1000,700 noenhanced\nset output '" << stem << ".png'\n" << plot_cmd << "\n";
+  gp << "set terminal svg size 1000,700 dynamic noenhanced\nset output '" << stem << ".svg'\nreplot\nunset output\n";
+  write_file_atomically(dir + "/" + stem + ".dat", data.str());
+  write_file_atomically(dir + "/" + stem + ".gp", gp.str());
+  run_gnuplot(dir, stem);
+  return true;
 }
 
 void run_gnuplot(const std::string& dir, const std::string& stem) {

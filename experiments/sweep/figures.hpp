@@ -2,9 +2,11 @@
 // Figures of a sweep, drawn with gnuplot from the summary: the chosen metric against the
 // sweep's x axis, one line per series with error bars (standard deviation over repetitions),
 // and horizontal reference lines for the expert and behaviour policies.
+#include <map>
 #include <string>
 #include <vector>
 
+#include "experiments/sweep/records.hpp"
 #include "experiments/sweep/summary.hpp"
 
 namespace experiments {
@@ -22,6 +24,13 @@ std::vector<SummaryRow> figure_rows(const std::vector<SummaryRow>& rows, const F
 FigureFiles draw_figure(const std::vector<SummaryRow>& rows, const std::vector<ReferenceRow>& references,
                         const FigureSpec& spec, const std::string& metric, const std::string& dir,
                         const std::string& stem);
+
+// The learning curves of the learners that simulate (mcem): their validation value of the
+// current controller against the episodes simulated so far, the mean and sd over repetitions at
+// each iteration, one series per (learner, rho, K, |Q_n|); the expert and, at each (rho, K), the
+// frequency baseline (on-policy) as lines. Nothing is drawn (false) when no record has a curve.
+bool draw_curve_figure(const std::map<CellKey, CellRecord>& records, const std::vector<ReferenceRow>& references,
+                       const std::string& dir, const std::string& stem);
 
 // Runs gnuplot on <dir>/<stem>.gp inside `dir`; throws if it fails.
 void run_gnuplot(const std::string& dir, const std::string& stem);

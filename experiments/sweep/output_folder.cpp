@@ -1,5 +1,6 @@
 #include "experiments/sweep/output_folder.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -17,6 +18,7 @@
 #include "engine/json_input.hpp"
 #include "engine/text_file.hpp"
 #include "experiments/sweep/records.hpp"
+#include "learning/learner_registry.hpp"
 #include "learning/memory_estimate.hpp"
 #include "models/simulator.hpp"
 
@@ -74,35 +76,69 @@ std::string first_difference(const json& a, const json& b, const std::string& pa
   return a == b ? std::string() : (path.empty() ? std::string("(top level)") : path);
 }
 
-void require_same_experiment(const SweepConfig& config, const std::string& scenario_hash, const fs::path& other) {
+// The sections some learner reads (learning/learner.hpp): they change only that learner's cells.
+std::vector<std::string> learner_sections() {
+  std::vector<std::string> out;
+  for (const learning::Learner* l : learning::learners())
+    for (const auto& s : l->sections())
+      if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+  return out;
+}
+
+json stored_identity(const fs::path& other) {
   const fs::path stored = other / "experiment.json";
   if (!fs::is_regular_file(stored))
     throw engine::InputError(other.string(), "", "--reuse-from: not a sweep's output folder (no experiment.json)");
+  return engine::read_json_file(stored);
+}
+
+void require_same_experiment(const SweepConfig& config, const std::string& scenario_hash, const fs::path& other,
+                             const json& stored) {
   // What does not change a cell's record: a cell's data and seeds depend on (rho, repetition),
-  // its learning and evaluation on the settings kept here.
+  // its learning and evaluation on the settings kept here and on its own learner's sections
+  // (compared per record by reusable_records).
   auto computation = [](json identity) {
-    if (identity.contains("config") && identity["config"].is_object())
+    if (identity.contains("config") && identity["config"].is_object()) {
       for (const char* key : {"name", "description", "grid", "algorithms", "figures"}) identity["config"].erase(key);
+      for (const auto& section : learner_sections()) identity["config"].erase(section);
+    }
     return identity;
   };
-  const json theirs = computation(engine::read_json_file(stored));
+  const json theirs = computation(stored);
   const json ours = computation(experiment_identity(config, scenario_hash));
   if (theirs != ours)
-    throw engine::InputError(stored.string(), first_difference(theirs, ours),
+    throw engine::InputError((other / "experiment.json").string(), first_difference(theirs, ours),
                              "--reuse-from: its records are of another experiment (this field differs)");
+}
+
+// Whether the two configs give `learner` the same sections (absent and {} are the same: defaults).
+bool same_sections(const learning::Learner& learner, const json& ours, const json& theirs) {
+  for (const auto& section : learner.sections()) {
+    const json empty = json::object();
+    const json& a = ours.contains(section) ? ours.at(section) : empty;
+    const json& b = theirs.contains(section) ? theirs.at(section) : empty;
+    if (a != b) return false;
+  }
+  return true;
 }
 
 }  // namespace
 
 std::map<CellKey, CellRecord> reusable_records(const SweepConfig& config, const std::string& scenario_hash,
                                                const fs::path& other) {
-  require_same_experiment(config, scenario_hash, other);
-  return read_record_file((other / "records.jsonl").string());
+  const json stored = stored_identity(other);
+  require_same_experiment(config, scenario_hash, other, stored);
+  std::map<CellKey, CellRecord> records = read_record_file((other / "records.jsonl").string());
+  // Only the cells whose learner was given the same fields.
+  const json& theirs = stored.contains("config") ? stored.at("config") : json::object();
+  for (auto it = records.begin(); it != records.end();)
+    it = same_sections(learner_of(it->first.algorithm), config.source, theirs) ? std::next(it) : records.erase(it);
+  return records;
 }
 
 std::vector<ReferenceRow> reusable_references(const SweepConfig& config, const std::string& scenario_hash,
                                               const fs::path& other) {
-  require_same_experiment(config, scenario_hash, other);
+  require_same_experiment(config, scenario_hash, other, stored_identity(other));
   const fs::path file = other / "references.json";
   if (!fs::exists(file)) return {};
   return read_references_file(file.string());

@@ -62,6 +62,12 @@ nlohmann::json to_json(const CellRecord& r, bool with_timings) {
                  {"max_share", x.max_share}};
     j["estimates"] = std::move(e);
   }
+  if (learner_of(r.key.algorithm).needs_simulator()) {
+    j["simulated_episodes"] = m.simulated_episodes;
+    nlohmann::json curve = nlohmann::json::array();
+    for (const auto& p : m.curve) curve.push_back({p.simulated_episodes, finite_or_null(p.value)});
+    j["curve"] = std::move(curve);
+  }
   if (with_timings) {
     j["collect_seconds"] = m.collect_seconds;
     j["learn_seconds"] = m.learn_seconds;
@@ -113,6 +119,15 @@ CellRecord record_from_json(const nlohmann::json& j, const engine::JsonSource& s
       x.finish();
     }
   }
+  if (o.has("simulated_episodes")) m.simulated_episodes = o.unsigned_integer("simulated_episodes");
+  if (o.has("curve")) {
+    const engine::JsonArray curve = o.array("curve");
+    for (std::size_t i = 0; i < curve.size(); ++i) {
+      const engine::JsonArray point = curve.array(i, 2, 2);
+      const std::int64_t episodes = point.integer(0, 0, std::int64_t{1} << 53);
+      m.curve.push_back({static_cast<std::uint64_t>(episodes), point.value(1).is_null() ? std::nan("") : point.number(1)});
+    }
+  }
   m.collect_seconds = o.number_or("collect_seconds", 0.0);
   m.learn_seconds = o.number_or("learn_seconds", 0.0);
   m.evaluate_seconds = o.number_or("evaluate_seconds", 0.0);
@@ -140,6 +155,7 @@ const std::vector<MetricInfo>& summary_metrics() {
       {"learn_time_s", [](const CellMetrics& m) { return m.learn_seconds; }},
       {"poem_iterations", [](const CellMetrics& m) { return static_cast<double>(m.poem_iterations); }},
       {"isem_restarts", [](const CellMetrics& m) { return static_cast<double>(m.isem_restarts); }},
+      {"simulated_episodes", [](const CellMetrics& m) { return static_cast<double>(m.simulated_episodes); }},
   };
   return metrics;
 }

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/json_input.hpp"
+#include "learning/learner.hpp"
 
 #include "experiments/sweep/sweep_config.hpp"
 
@@ -38,6 +39,11 @@ struct CellMetrics {
   int isem_iterations = 0;
   std::vector<double> best_eval_per_iteration;
   std::map<std::string, EstimateRecord> estimates;  // by estimator name, on D_test (the audit)
+  // Episodes the learner simulated (0 for batch learners; iSEM by rollouts: its slot scores).
+  // Written to the record only for learners that simulate (mcem), with their learning curve;
+  // for iSEM by rollouts it is derived from poem_runs (derive_simulated_episodes).
+  std::uint64_t simulated_episodes = 0;
+  std::vector<learning::CurvePoint> curve;
   // Timings (seconds): excluded from reproducibility comparisons.
   double collect_seconds = 0.0;
   double learn_seconds = 0.0;

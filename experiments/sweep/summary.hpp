@@ -15,7 +15,7 @@ namespace experiments {
 
 // A cell of the grid without its repetition.
 struct GroupKey {
-  Algorithm algorithm = Algorithm::poem;
+  Algorithm algorithm;
   double rho = 0.0;
   int K = 0, M = 1, Q = 1;
   friend bool operator==(const GroupKey&, const GroupKey&) = default;

@@ -7,47 +7,9 @@
 #include <tuple>
 
 #include "engine/json_input.hpp"
+#include "learning/learner_registry.hpp"
 
 namespace experiments {
-
-namespace {
-struct AlgorithmInfo {
-  Algorithm algorithm;
-  const char* name;
-  const char* selection;
-};
-constexpr AlgorithmInfo kAlgorithms[] = {
-    {Algorithm::poem, "poem", ""},
-    {Algorithm::isem, "isem", "eq1"},
-    {Algorithm::frequency, "frequency", ""},
-    {Algorithm::isem_wis, "isem-wis", "wis"},
-    {Algorithm::isem_wpdis, "isem-wpdis", "wpdis"},
-    {Algorithm::isem_clipped, "isem-clipped", "clipped"},
-    {Algorithm::isem_rollouts, "isem-rollouts", "rollouts"},
-};
-const AlgorithmInfo& info(Algorithm a) {
-  for (const auto& i : kAlgorithms)
-    if (i.algorithm == a) return i;
-  return kAlgorithms[0];
-}
-}  // namespace
-
-const char* algorithm_name(Algorithm a) { return info(a).name; }
-const char* selection_name(Algorithm a) { return info(a).selection; }
-bool is_isem(Algorithm a) { return *info(a).selection != 0; }
-bool has_nodes(Algorithm a) { return a != Algorithm::frequency; }
-
-std::optional<Algorithm> parse_algorithm(const std::string& name) {
-  for (const auto& i : kAlgorithms)
-    if (name == i.name) return i.algorithm;
-  return std::nullopt;
-}
-
-std::optional<Algorithm> isem_selecting_by(const std::string& selection) {
-  for (const auto& i : kAlgorithms)
-    if (selection == i.selection) return i.algorithm;
-  return std::nullopt;
-}
 
 const char* axis_name(SweepAxis a) {
   switch (a) {
@@ -72,6 +34,13 @@ void require_distinct(const engine::JsonObject& f, const char* key, const std::v
 }
 
 std::vector<int> to_int(const std::vector<std::int64_t>& v) { return {v.begin(), v.end()}; }
+
+// "\"a\", \"b\"" (engine::quoted_list for a list known only at run time).
+std::string quoted(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "\"" : ", \"") + item + "\"";
+  return out;
+}
 
 // Names become file and folder names.
 bool is_file_name(const std::string& name) {
@@ -106,47 +75,48 @@ void read_grid(const engine::JsonObject& top, SweepGrid& g) {
   require_distinct(grid, "Q", g.Q);
 }
 
-void read_isem(const engine::JsonObject& s, IsemSettings& isem) {
-  s.only({"epsilon", "epsilon_mode", "t_max", "select", "rollout_episodes"});
-  isem.epsilon = s.number_or("epsilon", isem.epsilon, 0.0, 1e9);
-  if (s.has("epsilon_mode")) isem.epsilon_mode = s.choice("epsilon_mode", {"absolute", "relative"});
-  isem.t_max = static_cast<int>(s.integer_or("t_max", isem.t_max, 1, 10'000));
-  if (s.has("select")) isem.select = s.choice("select", {"eq1", "wis", "wpdis", "clipped", "rollouts"});
-  isem.rollout_episodes = static_cast<int>(s.integer_or("rollout_episodes", isem.rollout_episodes, 1, 1'000'000));
+// Every registered learner's sections, parsed once (learning/learner.hpp). A section no
+// learner reads is an unknown key of the config (top.only).
+void read_learners(const engine::JsonObject& top, SweepConfig& c) {
+  std::vector<std::pair<std::string, engine::JsonObject>> sections;
+  for (const learning::Learner* l : learning::learners())
+    for (const std::string& name : l->sections())
+      if (top.has(name) && std::none_of(sections.begin(), sections.end(), [&](const auto& p) { return p.first == name; }))
+        sections.emplace_back(name, top.object(name));
+  const learning::SectionLookup lookup = [&](std::string_view name) -> const engine::JsonObject* {
+    for (const auto& [n, o] : sections)
+      if (n == name) return &o;
+    return nullptr;
+  };
+  for (const learning::Learner* l : learning::learners()) c.learner_settings.push_back(l->parse(lookup));
 }
 
 // Also reads restrict_to_initiation_sets, between the list and its distinctness check.
 void read_algorithms(const engine::JsonObject& top, SweepConfig& c) {
-  for (const auto& a : top.choices("algorithms", {"poem", "isem", "frequency", "isem-eq1", "isem-wis", "isem-wpdis",
-                                                  "isem-clipped", "isem-rollouts"}))
-    c.algorithms.push_back(a == "isem" ? *isem_selecting_by(c.isem.select)
-                           : a == "isem-eq1" ? Algorithm::isem
-                                             : *parse_algorithm(a));
+  const engine::JsonArray list = top.array("algorithms", 1);
+  const std::vector<std::string> names = config_algorithm_names();
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const nlohmann::json& v = list.value(i);
+    const std::string name = v.is_string() ? v.get<std::string>() : std::string();
+    if (!v.is_string() || std::find(names.begin(), names.end(), name) == names.end()) {
+      list.fail(i, "expected one of " + quoted(names) + ", got " + engine::describe_json(v));
+    }
+    // A learner's own name selects by what its fields choose (a plain "isem": isem.select).
+    const learning::Learner* learner = learning::find_learner(name);
+    if (learner != nullptr) {
+      const std::size_t index = static_cast<std::size_t>(
+          std::find(learning::learners().begin(), learning::learners().end(), learner) - learning::learners().begin());
+      c.algorithms.push_back(*algorithm_of(*learner, learner->default_selection(*c.learner_settings[index])));
+    } else if (const auto a = parse_algorithm(name)) {
+      c.algorithms.push_back(*a);
+    } else {  // "LEARNER-SELECTION" for a learner's first selection ("isem-eq1")
+      for (const auto& a : sweep_algorithms())
+        if (!a.selection.empty() && a.name + "-" + a.selection == name) c.algorithms.push_back(*parse_algorithm(a.name));
+    }
+  }
   c.restrict_to_initiation_sets = top.boolean_or("restrict_to_initiation_sets", true);
   std::set<Algorithm> seen(c.algorithms.begin(), c.algorithms.end());
   if (seen.size() != c.algorithms.size()) top.fail("algorithms", "expected distinct algorithms");
-}
-
-void read_poem(const engine::JsonObject& p, PoemSettings& poem) {
-  p.only({"tolerance", "max_iterations", "weights", "weight_clip", "temper", "temper_schedule", "temper_iterations",
-          "prior"});
-  poem.tolerance = p.number_or("tolerance", poem.tolerance, 0.0, 1.0);
-  if (!(poem.tolerance > 0.0)) p.fail("tolerance", "expected a positive number");
-  poem.max_iterations = static_cast<int>(p.integer_or("max_iterations", poem.max_iterations, 1, 100'000));
-  if (p.has("weights")) poem.weights = p.choice("weights", {"paper", "clipped", "none"});
-  if (p.has("weight_clip")) {
-    if (poem.weights != "clipped") p.fail("weight_clip", "expected only with \"weights\": \"clipped\"");
-    poem.weight_clip = p.number("weight_clip", 0.0, 1e308);
-    if (!(*poem.weight_clip > 0.0)) p.fail("weight_clip", "expected a positive number");
-  }
-  poem.temper = p.number_or("temper", poem.temper, 0.0, 1.0);
-  if (!(poem.temper > 0.0)) p.fail("temper", "expected a number in (0, 1]");
-  if (p.has("temper_schedule")) poem.temper_schedule = p.choice("temper_schedule", {"constant", "geometric"});
-  poem.temper_iterations =
-      static_cast<int>(p.integer_or("temper_iterations", poem.temper_iterations, 0, poem.max_iterations - 1));
-  if ((poem.temper_schedule == "geometric") != (poem.temper_iterations > 0))
-    p.fail("temper_iterations", "expected >= 1 with \"temper_schedule\": \"geometric\" and 0 (or absent) otherwise");
-  poem.prior = p.number_or("prior", poem.prior, 0.0, 1e9);
 }
 
 void read_evaluation(const engine::JsonObject& e, EvaluationSettings& ev) {
@@ -208,18 +178,34 @@ SweepConfig parse_sweep_config(const nlohmann::json& json, const std::string& fi
   c.source = json;
   const engine::JsonSource source{file};
   const engine::JsonObject top(json, source);
-  top.only({"name", "description", "scenario", "output_dir", "grid", "algorithms", "repetitions", "seed",
-            "restrict_to_initiation_sets", "poem", "isem", "evaluation", "figures"});
+  std::vector<std::string> known{"name",        "description", "scenario", "output_dir",
+                                 "grid",        "algorithms",  "repetitions", "seed",
+                                 "restrict_to_initiation_sets", "evaluation",  "figures"};
+  for (const learning::Learner* l : learning::learners())
+    for (const std::string& section : l->sections())
+      if (std::find(known.begin(), known.end(), section) == known.end()) known.push_back(section);
+  for (const std::string& key : top.keys())
+    if (std::find(known.begin(), known.end(), key) == known.end())
+      top.fail(key, "unknown key (known keys: " + quoted(known) + ")");
   read_identity(top, c);
   read_grid(top, c.grid);
-  if (top.has("isem")) read_isem(top.object("isem"), c.isem);
+  read_learners(top, c);
   read_algorithms(top, c);
   c.repetitions = static_cast<int>(top.integer("repetitions", 1, 10'000));
   c.seed = top.unsigned_integer("seed");
-  if (top.has("poem")) read_poem(top.object("poem"), c.poem);
   if (top.has("evaluation")) read_evaluation(top.object("evaluation"), c.evaluation);
   read_figures(top, c);
   return c;
+}
+
+const learning::LearnerSettings& SweepConfig::settings_of(const learning::Learner& learner) const {
+  const auto& all = learning::learners();
+  const auto it = std::find(all.begin(), all.end(), &learner);
+  return *learner_settings.at(static_cast<std::size_t>(it - all.begin()));
+}
+
+const learning::IsemLearnerSettings& SweepConfig::isem() const {
+  return dynamic_cast<const learning::IsemLearnerSettings&>(settings_of(*learning::find_learner("isem")));
 }
 
 SweepConfig load_sweep_config(const std::string& file) { return parse_sweep_config(engine::read_json_file(file), file); }
@@ -243,12 +229,12 @@ std::vector<CellKey> enumerate_cells(const SweepConfig& c) {
       for (int K : c.grid.K)
         for (int Q : c.grid.Q)
           for (Algorithm a : c.algorithms) {
-            if (a == Algorithm::poem) {
-              cells.push_back({a, rho, K, learning::poem_slots, Q, rep});  // PoEM is iSEM with M = 1
-            } else if (is_isem(a)) {
+            if (is_isem(a)) {
               for (int M : c.grid.M) cells.push_back({a, rho, K, M, Q, rep});
+            } else if (has_nodes(a)) {
+              cells.push_back({a, rho, K, learning::poem_slots, Q, rep});  // PoEM is iSEM with M = 1
             } else if (Q == c.grid.Q.front()) {
-              cells.push_back({a, rho, K, 1, 1, rep});  // the baseline is reactive and has no slots
+              cells.push_back({a, rho, K, 1, 1, rep});  // reactive batch learners have no nodes and no slots
             }
           }
   return cells;

@@ -7,28 +7,16 @@
 #include <string>
 #include <vector>
 
+#include <memory>
+
 #include <nlohmann/json.hpp>
 
+#include "experiments/sweep/algorithms.hpp"
 #include "learning/defaults.hpp"
+#include "learning/learner.hpp"
+#include "learning/learners/slot_learners.hpp"
 
 namespace experiments {
-
-// The learners of a sweep. iSEM comes in one variant per selection score (docs/learning.md, "iSEM":
-// the selection score): `isem` selects by the paper's eq. 1, `isem_rollouts` by simulated on-policy
-// returns (not available in the paper's batch setting: the upper bound of what selection can
-// do). `frequency` is the baseline of docs/estimators.md ("The frequency baseline") (the most frequent macro-action per
-// observation in D_train), learned from the same data. New values go at the end: the order
-// sorts records.
-enum class Algorithm { poem, isem, frequency, isem_wis, isem_wpdis, isem_clipped, isem_rollouts };
-const char* algorithm_name(Algorithm a);  // "poem", "isem", "frequency", "isem-wis", ...
-std::optional<Algorithm> parse_algorithm(const std::string& name);
-bool is_isem(Algorithm a);
-// The score iSEM selects by: "eq1", "wis", "wpdis", "clipped" or "rollouts" ("" for others).
-const char* selection_name(Algorithm a);
-// The iSEM variant that selects by `selection` ("eq1" gives Algorithm::isem).
-std::optional<Algorithm> isem_selecting_by(const std::string& selection);
-// Learners that have slots (M) and controller nodes (Q): PoEM and iSEM, not the baseline.
-bool has_nodes(Algorithm a);
 
 // The x axis of a figure: which grid dimension varies.
 enum class SweepAxis { K, M, Q, rho };
@@ -39,29 +27,6 @@ struct SweepGrid {
   std::vector<int> K;            // training episodes
   std::vector<int> M;            // iSEM slots (PoEM always uses learning::poem_slots = 1)
   std::vector<int> Q;            // controller nodes per agent
-};
-
-// PoEM's stopping rule and learning variants; the defaults are the paper's computation
-// (learning/defaults.hpp, docs/learning.md "Learning variants").
-struct PoemSettings {
-  double tolerance = learning::defaults::tolerance;  // relative gain of the objective that stops PoEM
-  int max_iterations = learning::defaults::max_iterations;
-  std::string weights = learning::defaults::weights;  // paper | clipped | none
-  std::optional<double> weight_clip;  // clipped only; unset: the Ionides rule
-  double temper = learning::defaults::temper;  // P (or P0 of the geometric schedule)
-  std::string temper_schedule = learning::defaults::temper_schedule;  // constant | geometric
-  int temper_iterations = learning::defaults::temper_iterations;    // geometric only
-  double prior = learning::defaults::prior;                         // MAP pseudo-episodes alpha
-};
-
-struct IsemSettings {
-  // in value units (epsilon_mode "absolute"), or a fraction of |v*| ("relative")
-  double epsilon = learning::defaults::epsilon;
-  std::string epsilon_mode = learning::defaults::epsilon_mode;
-  int t_max = learning::defaults::t_max;
-  std::string select = "eq1";  // what plain "isem" in `algorithms` selects by
-  // on-policy episodes per slot score, for selection by rollouts
-  int rollout_episodes = learning::defaults::rollout_episodes;
 };
 
 struct EvaluationSettings {
@@ -91,15 +56,20 @@ struct SweepConfig {
   std::string scenario;    // scenario JSON path (relative paths: to the working directory)
   std::string output_dir;  // results/<name> by default
   SweepGrid grid;
-  std::vector<Algorithm> algorithms;
+  std::vector<Algorithm> algorithms;  // in the config's order
   int repetitions = 10;
   std::uint64_t seed = 0;
   // Learn and evaluate the executed policy: Dirichlet rows over the initiation sets, every
   // estimator on the controller projected onto them (learning/valid_sets.hpp). Off: the
   // paper's raw controllers, as before this field existed.
   bool restrict_to_initiation_sets = true;
-  PoemSettings poem;
-  IsemSettings isem;
+  // Every registered learner's fields, parsed once from the config's sections (learning/learner.hpp),
+  // by learners() index. The settings of a learner the config does not run are its defaults
+  // (with the sections the config gives).
+  std::vector<std::shared_ptr<const learning::LearnerSettings>> learner_settings;
+  const learning::LearnerSettings& settings_of(const learning::Learner& learner) const;
+  // PoEM's and iSEM's fields (sections "poem" and "isem"), for reports.
+  const learning::IsemLearnerSettings& isem() const;
   EvaluationSettings evaluation;
   std::vector<FigureSpec> figures;  // default: one figure against K
   nlohmann::json source;  // the exact JSON read, stored beside the results
@@ -113,7 +83,7 @@ SweepConfig parse_sweep_config(const nlohmann::json& json, const std::string& fi
 
 // One unit of work: a cell of the grid for one algorithm and one repetition.
 struct CellKey {
-  Algorithm algorithm = Algorithm::poem;
+  Algorithm algorithm;  // id 0: the registry's first learner (PoEM)
   double rho = 0.0;
   int K = 0;
   int M = learning::poem_slots;  // learning::poem_slots for PoEM

@@ -63,12 +63,13 @@ std::string report_markdown(const SweepConfig& config, const std::vector<Referen
   std::ostringstream out;
   out << "# " << config.name << "\n\n" << (config.description.empty() ? "" : config.description + "\n\n");
   out << "Produced by macdec " << MACDEC_VERSION << " from `config.json`. Settings: repetitions "
-      << config.repetitions << ", seed " << config.seed << ", PoEM tolerance " << config.poem.tolerance
-      << " / max " << config.poem.max_iterations << " iterations, iSEM epsilon " << config.isem.epsilon << ", T_max "
-      << config.isem.t_max << ", |D_eval| = max(" << config.evaluation.eval_min << ", " << config.evaluation.eval_fraction
+      << config.repetitions << ", seed " << config.seed << ", PoEM tolerance " << config.isem().poem.tolerance
+      << " / max " << config.isem().poem.max_iterations << " iterations, iSEM epsilon " << config.isem().epsilon
+      << ", T_max " << config.isem().t_max << ", |D_eval| = max(" << config.evaluation.eval_min << ", " << config.evaluation.eval_fraction
       << " K), |D_test| = " << config.evaluation.test_episodes << ", on-policy episodes "
-      << config.evaluation.onpolicy_episodes << ", epsilon mode " << config.isem.epsilon_mode
-      << ", rollout episodes per iSEM slot score (selection by rollouts) " << config.isem.rollout_episodes
+      << config.evaluation.onpolicy_episodes << ", epsilon mode "
+      << learning::epsilon_mode_name(config.isem().epsilon_mode)
+      << ", rollout episodes per iSEM slot score (selection by rollouts) " << config.isem().rollout_episodes
       << ", restricted to the initiation sets: " << (config.restrict_to_initiation_sets ? "yes" : "no")
       << ". iSEM selecting by rollouts uses the simulator, which the paper's batch setting does not have: it is the "
          "upper bound of what iSEM's selection can do when it can see.\n\n";
@@ -127,12 +128,13 @@ void write_outputs(const SweepConfig& config, const RecordStore& store, const st
   const std::string dir = config.output_dir;
   write_file_atomically(dir + "/timings.json", timings.dump(2) + "\n");
   store.rewrite_sorted();
-  const auto rows = summarize_records(store.records());
+  const std::map<CellKey, CellRecord> records = with_simulated_episodes(config, store.records());
+  const auto rows = summarize_records(records);
   write_file_atomically(dir + "/summary.csv", summary_csv(rows, refs));
   write_file_atomically(dir + "/summary.json", summary_json(rows, refs).dump(2) + "\n");
   // The audit says which estimator ranks the learned controllers best; the claims are then
   // evaluated on the paper's eq. 1, on that estimator and on the on-policy value side by side.
-  const SweepAudit audit = estimator_audit(store.records(), config.evaluation.estimators);
+  const SweepAudit audit = estimator_audit(records, config.evaluation.estimators);
   write_file_atomically(dir + "/estimator_audit.csv", audit_csv(audit));
   write_file_atomically(dir + "/estimator_audit.json", audit_json(audit).dump(2) + "\n");
   std::vector<std::string> metrics{"test_value"};
@@ -140,11 +142,11 @@ void write_outputs(const SweepConfig& config, const RecordStore& store, const st
   metrics.push_back("onpolicy_value");
   std::vector<ClaimResult> claims;
   for (const auto& metric : metrics)
-    for (auto& c : evaluate_claims(store.records(), refs, metric)) claims.push_back(std::move(c));
+    for (auto& c : evaluate_claims(records, refs, metric)) claims.push_back(std::move(c));
   write_file_atomically(dir + "/claims.json", claims_json(claims).dump(2) + "\n");
   std::string claims_text = claims_markdown(claims);
-  claims_text += "## Head to head, on-policy (the truth)\n\n" + head_to_head_markdown(store.records(), refs, "onpolicy_value") +
-                 "\n## Head to head, test value (eq. 1)\n\n" + head_to_head_markdown(store.records(), refs, "test_value");
+  claims_text += "## Head to head, on-policy (the truth)\n\n" + head_to_head_markdown(records, refs, "onpolicy_value") +
+                 "\n## Head to head, test value (eq. 1)\n\n" + head_to_head_markdown(records, refs, "test_value");
   write_file_atomically(dir + "/claims.md", claims_text);
   if (figures)
     for (const auto& spec : config.figures) {
@@ -158,6 +160,7 @@ void write_outputs(const SweepConfig& config, const RecordStore& store, const st
       draw_figure(rows, refs, on, "onpolicy_value", dir, "fig_onpolicy_value_" + spec.name);
     }
   if (figures && !audit.points.empty()) draw_audit_figure(audit, dir, "fig_estimator_audit");
+  if (figures) draw_curve_figure(records, refs, dir, "fig_learning_curve");
   std::ostringstream time;
   time << "## Where the time went\n\nSummed over cells (they run concurrently): collection "
        << timings.at("collect_seconds").get<double>() << " s, learning " << timings.at("learn_seconds").get<double>()
@@ -175,6 +178,9 @@ std::vector<std::string> sweep_output_files(const SweepConfig& config) {
                                  "summary.json", "claims.json", "claims.md", "report.md", "timings.json"};
   for (const char* f : {"estimator_audit.csv", "estimator_audit.json"}) files.push_back(f);
   for (const char* ext : {".png", ".svg", ".gp", ".dat"}) files.push_back(std::string("fig_estimator_audit") + ext);
+  if (std::any_of(config.algorithms.begin(), config.algorithms.end(),
+                  [](Algorithm a) { return learner_of(a).needs_simulator(); }))
+    for (const char* ext : {".png", ".svg", ".gp", ".dat"}) files.push_back(std::string("fig_learning_curve") + ext);
   for (const auto& spec : config.figures)
     for (const char* metric : {"test_value", "onpolicy_value"})
       for (const char* ext : {".png", ".svg", ".gp", ".dat"})

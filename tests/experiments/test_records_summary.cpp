@@ -38,21 +38,21 @@ TEST_CASE("records round-trip, and a partial last line is dropped on resume", "[
   {
     RecordStore store(path);
     store.load();
-    store.append(make_record(Algorithm::poem, 0.85, 20, 1, 1, 0, 1.5));
-    store.append(make_record(Algorithm::isem, 0.85, 20, 2, 1, 0, 2.5));
+    store.append(make_record(experiments::algorithm_named("poem"), 0.85, 20, 1, 1, 0, 1.5));
+    store.append(make_record(experiments::algorithm_named("isem"), 0.85, 20, 2, 1, 0, 2.5));
   }
   // A writer that died mid-line.
   { std::ofstream(path, std::ios::app) << R"({"algorithm":"poem","rho":0.8)"; }
   RecordStore store(path);
   store.load();
   REQUIRE(store.records().size() == 2);
-  CHECK(store.contains({Algorithm::isem, 0.85, 20, 2, 1, 0}));
-  const auto& r = store.records().at({Algorithm::isem, 0.85, 20, 2, 1, 0});
+  CHECK(store.contains({experiments::algorithm_named("isem"), 0.85, 20, 2, 1, 0}));
+  const auto& r = store.records().at({experiments::algorithm_named("isem"), 0.85, 20, 2, 1, 0});
   CHECK(r.metrics.test_value == 2.5);
   CHECK(r.metrics.best_eval_per_iteration == std::vector<double>{2.4, 2.5});
   CHECK(r.metrics.learn_seconds == 1.25);
   // The partial line was cut from the file, so a new append starts on a fresh line.
-  store.append(make_record(Algorithm::poem, 0.85, 40, 1, 1, 0, 3.0));
+  store.append(make_record(experiments::algorithm_named("poem"), 0.85, 40, 1, 1, 0, 3.0));
   RecordStore again(path);
   again.load();
   CHECK(again.records().size() == 3);
@@ -63,9 +63,9 @@ TEST_CASE("a damaged record in the middle is an error naming the line", "[record
   const std::string path = (dir / "records.jsonl").string();
   {
     std::ofstream out(path);
-    out << to_json(make_record(Algorithm::poem, 0.5, 10, 1, 1, 0, 1.0)).dump() << "\n";
+    out << to_json(make_record(experiments::algorithm_named("poem"), 0.5, 10, 1, 1, 0, 1.0)).dump() << "\n";
     out << "{not json}\n";
-    out << to_json(make_record(Algorithm::poem, 0.5, 10, 1, 1, 1, 1.0)).dump() << "\n";
+    out << to_json(make_record(experiments::algorithm_named("poem"), 0.5, 10, 1, 1, 1, 1.0)).dump() << "\n";
   }
   RecordStore store(path);
   CHECK_THROWS_WITH(store.load(), Catch::Contains("records.jsonl:2: ") && Catch::Contains("not valid JSON"));
@@ -78,7 +78,7 @@ TEST_CASE("summary statistics equal a direct recomputation", "[summary]") {
   for (int rep = 0; rep < 7; ++rep) {
     const double v = rng.normal(1.0, 0.3);
     poem_values.push_back(v);
-    auto r = make_record(Algorithm::poem, 0.75, 50, 1, 3, rep, v);
+    auto r = make_record(experiments::algorithm_named("poem"), 0.75, 50, 1, 3, rep, v);
     records[r.key] = r;
   }
   const auto rows = summarize_records(records);
@@ -105,9 +105,9 @@ TEST_CASE("claims: a synthetic sweep where iSEM clearly beats PoEM and K helps",
     for (int K : {50, 500}) {
       const double base = K == 50 ? 1.0 : 2.0;
       const double poem = base + rng.normal(0.0, 0.4);
-      auto p = make_record(Algorithm::poem, 0.85, K, 1, 10, rep, poem);
+      auto p = make_record(experiments::algorithm_named("poem"), 0.85, K, 1, 10, rep, poem);
       // iSEM: never below PoEM on the same data, with a smaller spread.
-      auto i = make_record(Algorithm::isem, 0.85, K, 8, 10, rep, base + 0.5 + rng.normal(0.0, 0.05));
+      auto i = make_record(experiments::algorithm_named("isem"), 0.85, K, 8, 10, rep, base + 0.5 + rng.normal(0.0, 0.05));
       records[p.key] = p;
       records[i.key] = i;
     }
@@ -130,13 +130,13 @@ TEST_CASE("claims: a synthetic sweep where iSEM clearly beats PoEM and K helps",
   // Now make PoEM the better one: C2 must fail.
   auto worse = records;
   for (auto& [k, r] : worse)
-    if (k.algorithm == Algorithm::poem) r.metrics.test_value += 5.0;
+    if (k.algorithm == experiments::algorithm_named("poem")) r.metrics.test_value += 5.0;
   CHECK(find(evaluate_claims(worse, {}, "test_value"), "C2").verdict == Verdict::not_held);
 
   // Differences far below the effect-size threshold are "no difference", never "held", even with
   // zero spread (the eq. 1 values of 1e-219 of the committed sweeps before this rule).
   auto tiny = records;
-  for (auto& [k, r] : tiny) r.metrics.test_value = (k.algorithm == Algorithm::isem ? 2e-219 : 1e-219) * (1 + k.K);
+  for (auto& [k, r] : tiny) r.metrics.test_value = (k.algorithm == experiments::algorithm_named("isem") ? 2e-219 : 1e-219) * (1 + k.K);
   ReferenceRow expert{"expert", 1.0, {1.44, 0.05, 0.002, 1000}, {}, {}};
   const auto tiny_claims = evaluate_claims(tiny, {expert}, "test_value");
   CHECK(find(tiny_claims, "C2").verdict == Verdict::no_difference);
@@ -147,8 +147,8 @@ TEST_CASE("claims: a synthetic sweep where iSEM clearly beats PoEM and K helps",
   for (double gain : {0.06, 0.1}) {
     auto shifted = records;
     for (auto& [k, r] : shifted)
-      if (k.algorithm == Algorithm::isem) {
-        const CellKey pk{Algorithm::poem, k.rho, k.K, 1, k.Q, k.repetition};
+      if (k.algorithm == experiments::algorithm_named("isem")) {
+        const CellKey pk{experiments::algorithm_named("poem"), k.rho, k.K, 1, k.Q, k.repetition};
         r.metrics.test_value = records.at(pk).metrics.test_value + gain + 1e-3 * k.repetition;
       }
     const auto c2 = find(evaluate_claims(shifted, {expert}, "test_value"), "C2");
@@ -160,11 +160,11 @@ TEST_CASE("claims: learners against the frequency baseline and the expert, on-po
   std::map<CellKey, CellRecord> records;
   for (int rep = 0; rep < 10; ++rep) {
     const double noise = 0.01 * (rep % 3);
-    auto f = make_record(Algorithm::frequency, 0.5, 500, 1, 1, rep, 0.0);
+    auto f = make_record(experiments::algorithm_named("frequency"), 0.5, 500, 1, 1, rep, 0.0);
     f.metrics.onpolicy_value = 1.4 + noise;
-    auto p = make_record(Algorithm::poem, 0.5, 500, 1, 10, rep, 0.0);
+    auto p = make_record(experiments::algorithm_named("poem"), 0.5, 500, 1, 10, rep, 0.0);
     p.metrics.onpolicy_value = 0.4 + noise;  // far below the baseline
-    auto r = make_record(Algorithm::isem_rollouts, 0.5, 500, 8, 10, rep, 0.0);
+    auto r = make_record(experiments::algorithm_named("isem-rollouts"), 0.5, 500, 8, 10, rep, 0.0);
     r.metrics.onpolicy_value = 1.6 + noise;  // above the baseline and above the expert
     for (auto* x : {&f, &p, &r}) records[x->key] = *x;
   }
@@ -192,14 +192,14 @@ TEST_CASE("claims: learners against the frequency baseline and the expert, on-po
 TEST_CASE("the sweep's estimator audit: overall and within-group rank correlations, best estimator", "[audit]") {
   std::map<CellKey, CellRecord> records;
   for (int rep = 0; rep < 5; ++rep)
-    for (Algorithm a : {Algorithm::poem, Algorithm::isem}) {
-      auto r = make_record(a, 0.85, 100, a == Algorithm::poem ? 1 : 8, 3, rep, 0.0);
-      const double truth = (a == Algorithm::isem ? 10.0 : 0.0) + rep;
+    for (Algorithm a : {experiments::algorithm_named("poem"), experiments::algorithm_named("isem")}) {
+      auto r = make_record(a, 0.85, 100, a == experiments::algorithm_named("poem") ? 1 : 8, 3, rep, 0.0);
+      const double truth = (a == experiments::algorithm_named("isem") ? 10.0 : 0.0) + rep;
       r.metrics.onpolicy_value = truth;
       // "good" ranks every controller as the truth does; "flip" ranks within groups backwards but
       // keeps the groups apart; "none" is undefined everywhere.
       r.metrics.estimates["good"] = {2.0 * truth, 0.0, 1, 1.0, 1.0};
-      r.metrics.estimates["flip"] = {(a == Algorithm::isem ? 10.0 : 0.0) - rep, 0.0, 1, 1.0, 1.0};
+      r.metrics.estimates["flip"] = {(a == experiments::algorithm_named("isem") ? 10.0 : 0.0) - rep, 0.0, 1, 1.0, 1.0};
       r.metrics.estimates["none"] = {std::nan(""), 0.0, 0, 0.0, 0.0};
       records[r.key] = r;
     }

@@ -205,7 +205,7 @@ TEST_CASE("iSEM with M = 1 is copied from the PoEM cell, and the copy equals run
   SweepContext context(parsed, 2, 0);  // no on-policy memo: every cell really runs
   int compared = 0;
   for (const auto& [key, r] : store.records()) {
-    if (key.algorithm != Algorithm::isem || key.M != 1) continue;
+    if (key.algorithm != experiments::algorithm_named("isem") || key.M != 1) continue;
     REQUIRE(same_record_as(parsed, key).has_value());
     const CellRecord ran = context.run(key);
     CHECK(to_json(ran, false) == to_json(r, false));
@@ -251,16 +251,26 @@ TEST_CASE("sweep --reuse-from takes another sweep's records of the same experime
     REQUIRE(a_records.count(key) == 1);
     CHECK(to_json(r) == to_json(a_records.at(key)));
   }
-  // Another experiment (other PoEM settings) is refused, naming what differs.
+  // Another experiment (other evaluation settings) is refused, naming what differs.
   json c = tiny_config(c_dir, "tiny_c");
-  c["poem"]["max_iterations"] = 41;
+  c["evaluation"]["test_episodes"] = 31;
   try {
     run_sweep(parse_sweep_config(c, "c.json"), options);
     FAIL("expected a refusal");
   } catch (const engine::InputError& e) {
     CHECK(e.file() == (a_dir / "experiment.json").string());
-    CHECK(e.path() == "config.poem.max_iterations");
+    CHECK(e.path() == "config.evaluation.test_episodes");
   }
+  // Other fields of a learner are the same experiment, but that learner's cells are not taken:
+  // PoEM and iSEM both read the "poem" section, so all four cells run again.
+  json d = tiny_config(fresh_dir("reuse_d"), "tiny_d");
+  d["grid"]["K"] = {20};
+  d["grid"]["Q"] = {1};
+  d["poem"]["max_iterations"] = 41;
+  d["figures"] = json::parse(R"([{"name": "q", "x": "Q"}])");
+  const auto other_fields = run_sweep(parse_sweep_config(d, "d.json"), options);
+  CHECK(other_fields.complete);
+  CHECK(other_fields.run == 4);
   // A folder that is not a sweep's.
   options.reuse_from = {(a_dir / "cache").string()};
   CHECK_THROWS_AS(run_sweep(parse_sweep_config(c, "c.json"), options), engine::InputError);

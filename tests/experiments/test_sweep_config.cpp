@@ -33,10 +33,10 @@ std::string error_of(const json& j) {
 TEST_CASE("a valid sweep config parses with the spec's defaults", "[sweep_config]") {
   const auto c = experiments::parse_sweep_config(minimal(), "cfg.json");
   CHECK(c.output_dir == "results/tiny");
-  CHECK(c.poem.tolerance == 1e-6);
-  CHECK(c.poem.max_iterations == 300);
-  CHECK(c.isem.epsilon == 0.05);
-  CHECK(c.isem.t_max == 10);
+  CHECK(c.isem().poem.tolerance == 1e-6);
+  CHECK(c.isem().poem.max_iterations == 300);
+  CHECK(c.isem().epsilon == 0.05);
+  CHECK(c.isem().t_max == 10);
   CHECK(c.evaluation.test_episodes == 1000);
   CHECK(c.eval_episodes(20) == 25);    // at least 25
   CHECK(c.eval_episodes(1000) == 250);  // K / 4
@@ -44,7 +44,7 @@ TEST_CASE("a valid sweep config parses with the spec's defaults", "[sweep_config
   const auto cells = experiments::enumerate_cells(c);
   CHECK(cells.size() == 3u * 2u * 3u);
   for (const auto& k : cells)
-    if (k.algorithm == experiments::Algorithm::poem) CHECK(k.M == 1);
+    if (k.algorithm == experiments::algorithm_named("poem")) CHECK(k.M == 1);
 }
 
 TEST_CASE("bad sweep configs are refused with the key named", "[sweep_config]") {
@@ -124,7 +124,6 @@ TEST_CASE("bad sweep configs are refused with the key named", "[sweep_config]") 
 }
 
 TEST_CASE("sweep configs name iSEM's selection, the baseline, the restriction and PoEM's variants", "[sweep_config]") {
-  using experiments::Algorithm;
   auto j = minimal();
   j["algorithms"] = json::array({"poem", "isem", "isem-rollouts", "frequency"});
   j["grid"]["Q"] = json::array({1, 3});
@@ -134,20 +133,20 @@ TEST_CASE("sweep configs name iSEM's selection, the baseline, the restriction an
   j["restrict_to_initiation_sets"] = false;
   const auto c = experiments::parse_sweep_config(j, "cfg.json");
   REQUIRE(c.algorithms.size() == 4);
-  CHECK(c.algorithms[1] == Algorithm::isem_wpdis);  // plain "isem" selects by isem.select
-  CHECK(c.algorithms[2] == Algorithm::isem_rollouts);
+  CHECK(c.algorithms[1] == experiments::algorithm_named("isem-wpdis"));  // plain "isem" selects by isem.select
+  CHECK(c.algorithms[2] == experiments::algorithm_named("isem-rollouts"));
   CHECK(std::string(experiments::algorithm_name(c.algorithms[1])) == "isem-wpdis");
-  CHECK(c.isem.epsilon_mode == "relative");
-  CHECK(c.isem.rollout_episodes == 50);
+  CHECK(c.isem().epsilon_mode == learning::EpsilonMode::relative);
+  CHECK(c.isem().rollout_episodes == 50);
   CHECK_FALSE(c.restrict_to_initiation_sets);
-  CHECK(c.poem.weights == "clipped");
-  CHECK(*c.poem.weight_clip == 100.0);
-  CHECK(c.poem.temper_iterations == 10);
+  CHECK(c.isem().poem.weights == learning::RewardWeights::clipped);
+  CHECK(*c.isem().poem.weight_clip == 100.0);
+  CHECK(c.isem().poem.temper_iterations == 10);
   CHECK(c.evaluation.estimators.size() == 4);
   // The baseline has one cell per (rho, K, repetition), reactive and without slots.
   std::size_t baseline = 0;
   for (const auto& k : experiments::enumerate_cells(c))
-    if (k.algorithm == Algorithm::frequency) {
+    if (k.algorithm == experiments::algorithm_named("frequency")) {
       ++baseline;
       CHECK((k.M == 1 && k.Q == 1));
     }

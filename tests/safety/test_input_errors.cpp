@@ -189,7 +189,7 @@ TEST_CASE("trace: wrong type, missing field, unknown key, out of range", "[safet
 
 TEST_CASE("record: wrong type, missing field, unknown key, out of range, with the line", "[safety][input]") {
   experiments::CellRecord r;
-  r.key = {experiments::Algorithm::poem, 0.5, 10, 1, 1, 0};
+  r.key = {experiments::algorithm_named("poem"), 0.5, 10, 1, 1, 0};
   r.metrics.estimates["wis"] = {0.5, -0.7, 1, 3.0, 0.2};
   const json good = experiments::to_json(r);
   const engine::JsonSource source{"records.jsonl", 3};
