@@ -8,6 +8,9 @@ add_library(macdec_experiments
   data_collection.cpp
   on_policy.cpp
   controller_policy.cpp
+  controller_fingerprint.cpp
+  sar_episode_source.cpp
+  dpomdp/dpomdp_episode_source.cpp
   slot_scorers.cpp
   sweep/sweep_config.cpp
   sweep/records.cpp

@@ -5,9 +5,11 @@
 
 namespace experiments {
 
-ControllerPolicy::ControllerPolicy(std::shared_ptr<const learning::JointController> controller)
-    : controller_(std::move(controller)) {
+ControllerPolicy::ControllerPolicy(std::shared_ptr<const learning::JointController> controller, double epsilon)
+    : controller_(std::move(controller)), epsilon_(epsilon) {
   if (!controller_) throw std::invalid_argument("ControllerPolicy: no controller");
+  if (!(epsilon >= 0.0 && epsilon <= 1.0))
+    throw std::invalid_argument("ControllerPolicy: epsilon " + std::to_string(epsilon) + " outside [0, 1]");
 }
 
 void ControllerPolicy::begin_episode(const models::EpisodeInfo& info) {
@@ -34,13 +36,19 @@ void ControllerPolicy::begin_episode(const models::EpisodeInfo& info) {
   }
   executors_.clear();
   streams_.clear();
+  explore_streams_.clear();
   // Streams first: executors keep a pointer to theirs, so the vector must not reallocate later.
   streams_.reserve(agents.size());
   for (std::size_t n = 0; n < agents.size(); ++n) streams_.push_back(models::policy_stream(info, static_cast<int>(n)));
+  if (epsilon_ > 0.0) {
+    explore_streams_.reserve(agents.size());
+    for (std::size_t n = 0; n < agents.size(); ++n)
+      explore_streams_.push_back(models::policy_stream(info, static_cast<int>(n), 1));
+  }
   executors_.reserve(agents.size());
   for (std::size_t n = 0; n < agents.size(); ++n) {
-    executors_.emplace_back(agents[n]);
-    executors_.back().reset(streams_[n]);
+    executors_.emplace_back(agents[n], epsilon_);
+    executors_.back().reset(streams_[n], epsilon_ > 0.0 ? &explore_streams_[n] : nullptr);
   }
   started_.assign(agents.size(), false);
 }
@@ -53,8 +61,9 @@ models::PolicyChoice ControllerPolicy::decide(const models::DecisionContext& con
   return {choice.action, choice.probability};
 }
 
-models::PolicyFactory controller_policy_factory(std::shared_ptr<const learning::JointController> controller) {
-  return [controller] { return std::make_unique<ControllerPolicy>(controller); };
+models::PolicyFactory controller_policy_factory(std::shared_ptr<const learning::JointController> controller,
+                                                double epsilon) {
+  return [controller, epsilon] { return std::make_unique<ControllerPolicy>(controller, epsilon); };
 }
 
 }  // namespace experiments

@@ -17,6 +17,7 @@ add_library(macdec_learning
   isem.cpp
   estimators.cpp
   frequency_baseline.cpp
+  episode_source.cpp
 )
 target_include_directories(macdec_learning PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/macdec>)
 target_link_libraries(macdec_learning

@@ -37,10 +37,15 @@ json header_json(const DatasetHeader& h, std::size_t episodes) {
     }
     agents.push_back(std::move(agent));
   }
+  json behaviour = {{"policy", h.behaviour_policy}, {"rho", h.rho}};
+  if (!h.behaviour_controller.empty()) {  // only then: files without a controller keep their bytes
+    behaviour["controller"] = h.behaviour_controller;
+    behaviour["epsilon"] = h.behaviour_epsilon;
+  }
   return {{"format", kFormatName},
           {"version", h.format_version},
           {"scenario", {{"name", h.scenario_name}, {"hash", h.scenario_hash}}},
-          {"behaviour", {{"policy", h.behaviour_policy}, {"rho", h.rho}}},
+          {"behaviour", std::move(behaviour)},
           {"seed", h.seed},
           {"episodes", episodes},
           {"program_version", h.program_version},
@@ -85,9 +90,21 @@ DatasetHeader parse_header(const json& doc, const std::optional<std::string>& ex
     scenario.fail("hash", "expected the scenario hash \"" + *expected_hash + "\", got \"" + h.scenario_hash +
                               "\" (data from another scenario or scenario version)");
   const engine::JsonObject behaviour = top.object("behaviour");
-  behaviour.only({"policy", "rho"});
+  if (h.format_version >= 2)
+    behaviour.only({"policy", "rho", "controller", "epsilon"});
+  else
+    behaviour.only({"policy", "rho"});
   h.behaviour_policy = behaviour.string("policy");
   h.rho = behaviour.number("rho", 0.0, 1.0);
+  if (behaviour.has("controller") != behaviour.has("epsilon"))
+    behaviour.fail(behaviour.has("controller") ? "epsilon" : "controller",
+                   "expected behaviour.controller and behaviour.epsilon together (a collection with a controller "
+                   "names both), got only one");
+  if (behaviour.has("controller")) {
+    h.behaviour_controller = behaviour.string("controller");
+    if (h.behaviour_controller.empty()) behaviour.fail("controller", "expected a controller fingerprint, got \"\"");
+    h.behaviour_epsilon = behaviour.number("epsilon", 0.0, 1.0);
+  }
   h.seed = top.unsigned_integer("seed");
   h.episode_count = static_cast<std::size_t>(top.integer("episodes", 0, std::int64_t{1} << 62));
   h.program_version = top.string("program_version");
@@ -164,6 +181,12 @@ void validate_header(const DatasetHeader& h) {
     throw DatasetRuleError("version", "unsupported dataset format version " + std::to_string(h.format_version));
   if (!(h.rho >= 0.0 && h.rho <= 1.0)) throw DatasetRuleError("behaviour.rho", "rho " + num(h.rho) + " outside [0, 1]");
   if (!(h.gamma > 0.0 && h.gamma <= 1.0)) throw DatasetRuleError("gamma", "gamma " + num(h.gamma) + " outside (0, 1]");
+  if (!(h.behaviour_epsilon >= 0.0 && h.behaviour_epsilon <= 1.0))
+    throw DatasetRuleError("behaviour.epsilon", "epsilon " + num(h.behaviour_epsilon) + " outside [0, 1]");
+  if (h.behaviour_controller.empty() && h.behaviour_epsilon != 0.0)
+    throw DatasetRuleError("behaviour.epsilon", "epsilon " + num(h.behaviour_epsilon) + " without a behaviour.controller");
+  if (!h.behaviour_controller.empty() && h.format_version < 2)
+    throw DatasetRuleError("behaviour.controller", "format version 1 carries no behaviour controller");
   if (h.agents.empty()) throw DatasetRuleError("agents", "no agents");
   for (std::size_t n = 0; n < h.agents.size(); ++n) {
     const AgentSpec& a = h.agents[n];

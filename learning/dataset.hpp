@@ -43,6 +43,11 @@ struct DatasetHeader {
   std::string scenario_hash;
   std::string behaviour_policy;  // e.g. "expert-random mixture"
   double rho = 0.0;              // expert share of the behaviour policy, in [0, 1]
+  // Collected with a controller (`collect --controller`): its fingerprint (16 hex digits) and
+  // the share E of uniformly random valid macro-actions mixed in. Empty and 0 otherwise; the
+  // file has the keys behaviour.controller and behaviour.epsilon only when a controller was used.
+  std::string behaviour_controller;
+  double behaviour_epsilon = 0.0;
   std::uint64_t seed = 0;
   std::size_t episode_count = 0;  // written as episodes.size(); checked on load
   std::string program_version;

@@ -1,5 +1,6 @@
 // `macdec collect`: K episodes of a scenario under the behaviour (or another built-in) policy,
-// written as a dataset (JSON Lines, learning/DATASET_FORMAT.md). The file is identical byte
+// or under a controller file epsilon-mixed with uniform valid macro-actions (--controller,
+// --epsilon; experiments/sar_episode_source.hpp), written as a dataset (JSON Lines, learning/DATASET_FORMAT.md). The file is identical byte
 // for byte whatever the thread count, and appears only when complete.
 #include <iostream>
 
@@ -11,6 +12,8 @@
 #include "experiments/cli/command.hpp"
 #include "experiments/data_collection.hpp"
 #include "experiments/progress.hpp"
+#include "experiments/sar_episode_source.hpp"
+#include "learning/controller_io.hpp"
 #include "learning/dataset.hpp"
 
 namespace experiments::cli {
@@ -24,8 +27,10 @@ int run_collect(const std::vector<std::string>& args) {
   po::options_description options("collect options");
   options.add_options()("scenario", po::value<std::string>()->default_value("configs/scenarios/sar.json"),
                         "scenario JSON")("policy", po::value<std::string>()->default_value("behaviour"),
-                                         "random | expert | behaviour")(
+                                         "random | expert | behaviour (or controller, with --controller)")(
       "rho", po::value<double>()->default_value(0.85), "expert share of the behaviour policy, in [0, 1]")(
+      "controller", po::value<std::string>(), "collect with this controller file (JSON, from macdec learn)")(
+      "epsilon", po::value<double>(), "--controller: share of uniformly random valid macro-actions, in [0, 1] (0)")(
       "episodes,K", po::value<std::size_t>()->required(), "number of episodes K")(
       "seed", po::value<std::uint64_t>()->default_value(1), "master seed")(
       "first-episode", po::value<std::size_t>()->default_value(0), "index of the first episode")(
@@ -46,21 +51,48 @@ int run_collect(const std::vector<std::string>& args) {
   check_episode_range(request.first_episode, request.episodes, "first-episode", "episodes");
   if (!(request.rho >= 0.0 && request.rho <= 1.0)) throw UsageError("--rho must be in [0, 1]");
   if (request.episodes == 0) throw UsageError("--episodes must be at least 1");
-  if (request.policy != "random" && request.policy != "expert" && request.policy != "behaviour")
-    throw UsageError("--policy must be random, expert or behaviour");
+  const bool with_controller = vm.count("controller") > 0;
+  if (with_controller) {
+    if (!vm["policy"].defaulted() && request.policy != "controller")
+      throw UsageError("--controller collects with the controller: --policy must be left out (or be controller)");
+    if (!vm["rho"].defaulted()) throw UsageError("--rho goes with --policy behaviour, not with --controller");
+    if (request.first_episode != 0) throw UsageError("--first-episode goes with the built-in policies, not --controller");
+  } else {
+    if (vm.count("epsilon")) throw UsageError("--epsilon goes with --controller FILE");
+    if (request.policy != "random" && request.policy != "expert" && request.policy != "behaviour")
+      throw UsageError(request.policy == "controller" ? "--policy controller needs --controller FILE"
+                                                      : "--policy must be random, expert or behaviour");
+  }
+  const double epsilon = vm.count("epsilon") ? vm["epsilon"].as<double>() : 0.0;
+  if (!(epsilon >= 0.0 && epsilon <= 1.0)) throw UsageError("--epsilon must be in [0, 1]");
 
   const std::string out = vm["out"].as<std::string>();
   // Everything that can be refused is refused before the episodes run.
-  engine::check_outputs({{"--out", out}}, {{"--scenario", request.scenario_path}});
+  std::vector<engine::NamedPath> inputs{{"--scenario", request.scenario_path}};
+  if (with_controller) inputs.push_back({"--controller", vm["controller"].as<std::string>()});
+  engine::check_outputs({{"--out", out}}, inputs);
   const models::Scenario scenario = models::load_scenario(request.scenario_path);
   require_victims(scenario);
+  const std::string hash = scenario_hash(request.scenario_path);
 
   engine::ThreadPool pool(threads);
   learning::Dataset data;
-  {
+  if (with_controller) {
+    const std::string file = vm["controller"].as<std::string>();
+    const learning::JointController controller = learning::load_controller(file);
+    if (!controller.scenario_hash.empty() && controller.scenario_hash != hash)
+      throw std::runtime_error(file + " was learned on scenario " + controller.scenario_hash + " but " +
+                               request.scenario_path + " is scenario " + hash);
+    const SarEpisodeSource source(scenario, hash);
+    try {
+      data = source.run(controller, epsilon, request.seed, 0, pool);  // checks the fit before any episode runs
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(file + " does not fit " + request.scenario_path + ": " + e.what());
+    }
+    data = source.run(controller, epsilon, request.seed, request.episodes, pool);
+  } else {
     Progress progress("collect", request.episodes, std::cerr);
-    data = collect_dataset(scenario, scenario_hash(request.scenario_path), request, pool,
-                           [&](std::size_t done) { progress.update(done); });
+    data = collect_dataset(scenario, hash, request, pool, [&](std::size_t done) { progress.update(done); });
   }
   learning::save_dataset(data, out);
   std::size_t decisions = 0;

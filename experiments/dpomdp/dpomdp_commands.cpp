@@ -56,9 +56,10 @@ int run_dpomdp_collect(const std::vector<std::string>& args) {
       ("problem", po::value<std::string>()->required(), "problem file (.dpomdp or .dpomdp.gz)")
       ("horizon", po::value<int>()->required(), "steps per episode, >= 1")
       ("discount", po::value<double>(), "discount per step (default: the file's discount line)")
-      ("policy", po::value<std::string>()->default_value("random"), "random | mixed")
-      ("controller", po::value<std::string>(), "controller file for --policy mixed")
+      ("policy", po::value<std::string>()->default_value("random"), "random | mixed | controller (the default with --controller)")
+      ("controller", po::value<std::string>(), "controller file for --policy mixed or controller")
       ("mix", po::value<double>(), "--policy mixed: probability of the controller's choice, else uniform")
+      ("epsilon", po::value<double>(), "--controller: share of uniformly random actions, in [0, 1] (0)")
       ("episodes,K", po::value<std::size_t>()->required(), "number of episodes K")
       ("seed", po::value<std::uint64_t>()->default_value(1), "master seed")
       ("first-episode", po::value<std::size_t>()->default_value(0), "index of the first episode")
@@ -72,14 +73,23 @@ int run_dpomdp_collect(const std::vector<std::string>& args) {
   if (o.horizon < 1) throw UsageError("--horizon must be at least 1");
   o.discount = discount_of(vm, model);
   o.policy = vm["policy"].as<std::string>();
+  if (vm["policy"].defaulted() && vm.count("controller")) o.policy = "controller";
+  if (vm.count("epsilon") && o.policy != "controller") throw UsageError("--epsilon goes with --controller FILE (--policy controller)");
   o.episodes = vm["episodes"].as<std::size_t>();
   if (o.episodes == 0) throw UsageError("--episodes must be at least 1");
   o.seed = vm["seed"].as<std::uint64_t>();
   o.first_episode = vm["first-episode"].as<std::size_t>();
-  if (o.policy == "mixed") {
-    if (!vm.count("controller") || !vm.count("mix")) throw UsageError("--policy mixed needs --controller C and --mix E");
-    o.mix = vm["mix"].as<double>();
-    if (!(o.mix >= 0.0 && o.mix <= 1.0)) throw UsageError("--mix must be in [0, 1]");
+  if (o.policy == "mixed" || o.policy == "controller") {
+    if (o.policy == "mixed") {
+      if (!vm.count("controller") || !vm.count("mix")) throw UsageError("--policy mixed needs --controller C and --mix E");
+      o.mix = vm["mix"].as<double>();
+      if (!(o.mix >= 0.0 && o.mix <= 1.0)) throw UsageError("--mix must be in [0, 1]");
+    } else {
+      if (!vm.count("controller")) throw UsageError("--policy controller needs --controller C");
+      if (vm.count("mix")) throw UsageError("--mix goes with --policy mixed; use --epsilon with --controller");
+      o.epsilon = vm.count("epsilon") ? vm["epsilon"].as<double>() : 0.0;
+      if (!(o.epsilon >= 0.0 && o.epsilon <= 1.0)) throw UsageError("--epsilon must be in [0, 1]");
+    }
     const std::string file = vm["controller"].as<std::string>();
     auto c = std::make_shared<learning::JointController>(learning::load_controller(file));
     try {
@@ -87,11 +97,14 @@ int run_dpomdp_collect(const std::vector<std::string>& args) {
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(file + " does not fit " + vm["problem"].as<std::string>() + ": " + e.what());
     }
+    if (o.policy == "controller" && !c->scenario_hash.empty() && c->scenario_hash != model.hash)
+      throw std::runtime_error(file + " was learned on problem " + c->scenario_hash + " but " +
+                               vm["problem"].as<std::string>() + " is problem " + model.hash);
     o.controller = std::move(c);
   } else if (o.policy == "random") {
     if (vm.count("controller") || vm.count("mix")) throw UsageError("--controller and --mix go with --policy mixed");
   } else {
-    throw UsageError("--policy must be random or mixed (with a --problem)");
+    throw UsageError("--policy must be random, mixed or controller (with a --problem)");
   }
   engine::ThreadPool pool(threads_of(vm));
   const learning::Dataset data = dpomdp::collect_dataset(model, o, pool);

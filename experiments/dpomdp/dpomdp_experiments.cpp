@@ -8,6 +8,8 @@
 #include <Eigen/Sparse>
 #include <Eigen/SparseLU>
 
+#include "experiments/controller_fingerprint.hpp"
+
 namespace experiments::dpomdp {
 
 namespace {
@@ -64,15 +66,27 @@ learning::Dataset collect_dataset(const Model& model, const CollectOptions& opti
     if (!options.controller) throw std::invalid_argument("the mixed policy needs a controller");
     check_controller_fits(model, *options.controller);
     behaviour = mixed_controller(*options.controller, options.mix);
+  } else if (options.policy == "controller") {
+    if (!options.controller) throw std::invalid_argument("the controller policy needs a controller");
+    if (!(options.epsilon >= 0.0 && options.epsilon <= 1.0)) throw std::invalid_argument("epsilon must be in [0, 1]");
+    check_controller_fits(model, *options.controller);
+    behaviour = *options.controller;
   } else if (options.policy != "random") {
-    throw std::invalid_argument("the policy must be random or mixed, not '" + options.policy + "'");
+    throw std::invalid_argument("the policy must be random, mixed or controller, not '" + options.policy + "'");
   }
+  const bool controlled = options.policy == "controller";
   learning::Dataset data;
   auto& h = data.header;
   h.scenario_name = model.name;
   h.scenario_hash = model.hash;
-  h.behaviour_policy = options.policy == "mixed" ? "dpomdp mixed controller-uniform" : "dpomdp uniform random";
-  h.rho = options.policy == "mixed" ? options.mix : 0.0;
+  h.behaviour_policy = options.policy == "mixed" ? "dpomdp mixed controller-uniform"
+                       : controlled               ? "controller"
+                                                  : "dpomdp uniform random";
+  h.rho = options.policy == "mixed" ? options.mix : controlled ? 1.0 - options.epsilon : 0.0;
+  if (controlled) {
+    h.behaviour_controller = controller_fingerprint(*options.controller);
+    h.behaviour_epsilon = options.epsilon;
+  }
   h.seed = options.seed;
   h.program_version = MACDEC_VERSION;
   h.gamma = options.discount;
@@ -86,6 +100,10 @@ learning::Dataset collect_dataset(const Model& model, const CollectOptions& opti
     std::vector<engine::RandomStream> streams;
     for (int n = 0; n < N; ++n) {
       if (options.policy == "mixed") owned.push_back(std::make_unique<ControllerAgent>(behaviour.agents[sz(n)]));
+      else if (controlled)
+        owned.push_back(std::make_unique<ControllerAgent>(
+            behaviour.agents[sz(n)], options.epsilon,
+            engine::RandomStream(options.seed, {k, 2, static_cast<std::uint64_t>(n)})));
       else owned.push_back(std::make_unique<models::dpomdp::UniformPolicy>(model.actions(n)));
       policies.push_back(owned.back().get());
       streams.emplace_back(options.seed, std::initializer_list<std::uint64_t>{k, 1, static_cast<std::uint64_t>(n)});

@@ -29,15 +29,19 @@ void check_controller_fits(const Model& model, const learning::JointController& 
 std::vector<learning::AgentSpec> agent_specs(const Model& model);
 
 // One agent's controller run decentralized (learning::ControllerExecutor, no mask); the
-// probability it reports is p(m | h) with the nodes marginalized.
+// probability it reports is p(m | h) with the nodes marginalized. With epsilon > 0 each action
+// is, with probability epsilon, a uniform one drawn from `explore` (the executor's mixing).
 class ControllerAgent final : public models::dpomdp::AgentPolicy {
  public:
   explicit ControllerAgent(const learning::Controller& controller) : executor_(controller) {}
-  void reset(engine::RandomStream& stream) override { executor_.reset(stream); }
+  ControllerAgent(const learning::Controller& controller, double epsilon, engine::RandomStream explore)
+      : executor_(controller, epsilon), explore_(explore) {}
+  void reset(engine::RandomStream& stream) override { executor_.reset(stream, &explore_); }
   Choice act(int observation, bool first) override;
 
  private:
   learning::ControllerExecutor executor_;
+  engine::RandomStream explore_;
 };
 
 // The epsilon-mixture "with probability mix the controller's choice, else uniform" as a controller
@@ -48,15 +52,19 @@ learning::JointController mixed_controller(const learning::JointController& cont
 struct CollectOptions {
   int horizon = 10;       // steps per episode, >= 1
   double discount = 1.0;  // dataset gamma, in (0, 1]
-  std::string policy = "random";  // "random" or "mixed"
-  std::shared_ptr<const learning::JointController> controller;  // for "mixed"
+  // "random", "mixed" (mixed_controller with `mix`) or "controller" (the controller run by
+  // ControllerAgent with `epsilon`; the header names the controller's fingerprint and epsilon).
+  std::string policy = "random";
+  std::shared_ptr<const learning::JointController> controller;  // for "mixed" and "controller"
   double mix = 0.0;                                             // for "mixed", in [0, 1]
+  double epsilon = 0.0;                                         // for "controller", in [0, 1]
   std::size_t episodes = 1;
   std::uint64_t seed = 1;
   std::size_t first_episode = 0;  // episode k draws from streams (seed, k, ...)
 };
 
-// Episode k's world draws from (seed, {k, 0}), agent n's policy from (seed, {k, 1, n}).
+// Episode k's world draws from (seed, {k, 0}), agent n's policy from (seed, {k, 1, n}) and, for
+// "controller" with epsilon > 0, its exploration from (seed, {k, 2, n}).
 // The result does not depend on the pool size.
 learning::Dataset collect_dataset(const Model& model, const CollectOptions& options, engine::ThreadPool& pool);
 
