@@ -18,6 +18,7 @@ add_library(macdec_learning
   estimators.cpp
   frequency_baseline.cpp
   episode_source.cpp
+  awr.cpp
 )
 target_include_directories(macdec_learning PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/macdec>)
 target_link_libraries(macdec_learning
