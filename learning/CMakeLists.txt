@@ -19,6 +19,7 @@ add_library(macdec_learning
   frequency_baseline.cpp
   episode_source.cpp
   awr.cpp
+  mcem.cpp
 )
 target_include_directories(macdec_learning PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/macdec>)
 target_link_libraries(macdec_learning
