@@ -10,10 +10,17 @@
 
 #include "bench_timer.hpp"
 
+#include "engine/thread_pool.hpp"
+#include "experiments/data_collection.hpp"
+#include "experiments/sar_episode_source.hpp"
 #include "learning/e_step.hpp"
 #include "learning/forward.hpp"
+#include "learning/frequency_baseline.hpp"
 #include "learning/isem.hpp"
+#include "learning/m_step.hpp"
+#include "learning/mcem.hpp"
 #include "learning/poem.hpp"
+#include "models/scenario.hpp"
 #include "tests/learning/synthetic.hpp"
 
 using namespace learning;
@@ -32,6 +39,77 @@ double thread_cpu_seconds(F&& f) {
   f();
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
   return static_cast<double>(t1.tv_sec - t0.tv_sec) + 1e-9 * static_cast<double>(t1.tv_nsec - t0.tv_nsec);
+}
+
+// Wall and process CPU seconds (all threads of this process) of a callable; cpu / (2 wall) is
+// the share of the time both cores were busy with it.
+struct Split {
+  double wall = 0.0, cpu = 0.0;
+  double busy() const { return wall > 0.0 ? cpu / (2.0 * wall) : 0.0; }
+};
+template <class F>
+Split process_split(F&& f) {
+  timespec c0{}, c1{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+  return {wall, static_cast<double>(c1.tv_sec - c0.tv_sec) + 1e-9 * static_cast<double>(c1.tv_nsec - c0.tv_nsec)};
+}
+
+// 5. One mcem iteration on the SAR simulator (defaults N = V = 200, E = 0.1, 3 EM steps; |Q| = 3;
+// init: the frequency baseline of 200 behaviour episodes at rho 0.85), 2 threads.
+void bench_mcem() {
+  std::printf("\n5. mcem iteration on SAR (|Q| = 3, N = V = 200, E = 0.1, 3 EM steps, 2 threads)\n");
+  const std::string scenario_path = std::string(MACDEC_SOURCE_DIR) + "/configs/scenarios/sar.json";
+  const models::Scenario scenario = models::load_scenario(scenario_path);
+  const experiments::SarEpisodeSource source(scenario, experiments::scenario_hash(scenario_path));
+  engine::ThreadPool pool(2);
+  experiments::CollectionRequest request;
+  request.scenario_path = scenario_path;
+  request.rho = 0.85;
+  request.seed = 1;
+  request.episodes = 200;
+  const LearningData train = prepare(experiments::collect_dataset(scenario, source.header().scenario_hash, request, pool));
+  const auto restrictions = action_restrictions(train);
+  McemSettings settings;
+  settings.nodes = 3;
+  settings.iterations = 1;
+  engine::RandomStream stream = mcem_start_stream(7);
+  const JointController theta = mcem_start(frequency_controller(train, train.valid), 3, settings.noise, restrictions, stream);
+  // The parts of an iteration, each timed on its own (wall and process CPU).
+  Dataset collected;
+  const Split simulation = process_split([&] { collected = source.run(theta, settings.epsilon, 11, 200, pool); });
+  JointController candidate = theta;
+  const Split em = process_split([&] {
+    const LearningData d = prepare(collected);
+    EStep e_step(d, d.shapes(std::vector<int>{3}), settings.e_step_chunks, settings.e_step_min_chunk_episodes);
+    for (int s = 0; s < settings.em_steps; ++s) m_step(e_step.run(candidate, pool), d, candidate);
+    e_step.run(candidate, pool);
+    (void)objective_ess(d, candidate);
+  });
+  const Split validation = process_split([&] {
+    (void)source.run(theta, 0.0, 12, 200, pool);
+    (void)source.run(candidate, 0.0, 12, 200, pool);
+  });
+  const double total = simulation.wall + em.wall + validation.wall;
+  auto row = [&](const char* name, const Split& s) {
+    std::printf("   %-24s %8.3f s wall (%4.1f%%), %8.3f s CPU, both cores busy %5.1f%%\n", name, s.wall,
+                100.0 * s.wall / total, s.cpu, 100.0 * s.busy());
+  };
+  row("simulation (N = 200)", simulation);
+  row("E-steps + M-steps + ESS", em);
+  row("validation (2 x V = 200)", validation);
+  // The whole iteration through run_mcem, with its own split.
+  McemResult r;
+  const Split whole = process_split([&] { r = run_mcem(frequency_controller(train, train.valid), restrictions, source, settings, 7, pool); });
+  const McemIteration& it = r.iterations.at(0);
+  std::printf("   run_mcem, one iteration: %.3f s wall (simulation %.3f, EM %.3f, validation %.3f), %.3f s CPU, "
+              "both cores busy %.1f%%; %zu episodes simulated, %.2f ms per episode\n",
+              whole.wall, it.simulation_seconds, it.em_seconds, it.validation_seconds, whole.cpu, 100.0 * whole.busy(),
+              r.simulated_episodes, 1e3 * (it.simulation_seconds + it.validation_seconds) /
+                                         static_cast<double>(r.simulated_episodes));
 }
 
 template <class F>
@@ -132,6 +210,10 @@ RowMatrix per_sub_episode_lambda(const LearningData& d, const JointController& j
 // `bench_learning 3` runs section 3 (the E-step) only.
 int main(int argc, char** argv) {
   const bool only_e_step = argc > 1 && std::strcmp(argv[1], "3") == 0;
+  if (argc > 1 && std::strcmp(argv[1], "5") == 0) {  // the mcem iteration only
+    bench_mcem();
+    return 0;
+  }
   std::printf("bench_learning (synthetic: 4 agents, 200 observations, 7 macro-actions)\n\n");
 
   const Dataset big = synthetic_dataset(sar_like(15, 1), 8000);
@@ -247,5 +329,6 @@ int main(int argc, char** argv) {
                   t1 / t, 100.0 * (t1 / t) / (threads == 1 ? 1.0 : reference_speedup));
     }
   }
+  bench_mcem();
   return 0;
 }
