@@ -10,6 +10,9 @@ add_library(macdec_experiments
   on_policy.cpp
   controller_policy.cpp
   sweep/algorithms.cpp
+  controller_fingerprint.cpp
+  sar_episode_source.cpp
+  dpomdp/dpomdp_episode_source.cpp
   sweep/sweep_config.cpp
   sweep/records.cpp
   sweep/summary.cpp

@@ -1,11 +1,13 @@
 #include "experiments/learn_request.hpp"
 
 #include <algorithm>
+#include <optional>
 #include <stdexcept>
 
 #include "engine/random_stream.hpp"
 #include "experiments/controller_policy.hpp"
 #include "experiments/on_policy.hpp"
+#include "experiments/sar_episode_source.hpp"
 #include "learning/learner_registry.hpp"
 
 namespace experiments {
@@ -76,6 +78,12 @@ learning::LearnerResult run_learn_request(const LearnRequest& request, const Pre
                                 seed, episodes, pool)
           .discounted_return.mean;
     };
+  // A learner that simulates runs the scenario; the caller checked that it is the data's.
+  std::optional<SarEpisodeSource> simulator;
+  if (prepared.learner->needs_simulator() && scenario != nullptr) {
+    simulator.emplace(*scenario, train.header.scenario_hash);
+    run.simulator = &*simulator;
+  }
   learning::LearnerResult result = prepared.learner->learn(*prepared.settings, run);
   result.controller.scenario_hash = train.header.scenario_hash;
   result.controller.agent_types.clear();

@@ -20,6 +20,11 @@ add_library(macdec_learning
   learner_registry.cpp
   learners/slot_learners.cpp
   learners/frequency_learner.cpp
+  learners/awr_learner.cpp
+  learners/mcem_learner.cpp
+  episode_source.cpp
+  awr.cpp
+  mcem.cpp
 )
 target_include_directories(macdec_learning PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/macdec>)
 target_link_libraries(macdec_learning

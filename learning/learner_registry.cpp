@@ -11,6 +11,8 @@ const std::vector<const Learner*>& learners() {
     v.push_back(make_poem_learner());
     v.push_back(make_isem_learner());
     v.push_back(make_frequency_learner());
+    v.push_back(make_awr_learner());
+    v.push_back(make_mcem_learner());
     return v;
   }();
   static const std::vector<const Learner*> list = [] {

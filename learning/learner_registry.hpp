@@ -31,5 +31,7 @@ std::shared_ptr<const LearnerSettings> parse_learner_settings(const Learner& lea
 std::unique_ptr<Learner> make_poem_learner();
 std::unique_ptr<Learner> make_isem_learner();
 std::unique_ptr<Learner> make_frequency_learner();
+std::unique_ptr<Learner> make_awr_learner();   // beyond the paper: advantage-weighted cloning
+std::unique_ptr<Learner> make_mcem_learner();  // beyond the paper: Monte-Carlo EM with the simulator
 
 }  // namespace learning

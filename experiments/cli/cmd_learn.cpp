@@ -15,6 +15,7 @@
 #include "engine/thread_pool.hpp"
 #include "experiments/cli/command.hpp"
 #include "experiments/cli/option_bounds.hpp"
+#include "experiments/cli/scenario_path.hpp"
 #include "experiments/learn_request.hpp"
 #include "learning/controller_io.hpp"
 #include "learning/dataset.hpp"
@@ -248,7 +249,7 @@ int run_learn(const std::vector<std::string>& args) {
   LearnInputs in;
   load_learn_inputs(vm, hash, request, prepared, in);
   std::optional<models::Scenario> scenario;
-  if (vm.count("scenario")) scenario = models::load_scenario(vm["scenario"].as<std::string>());
+  if (vm.count("scenario")) scenario = models::load_scenario(resolve_scenario_path(vm["scenario"].as<std::string>()));
   const auto t1 = std::chrono::steady_clock::now();
   engine::ThreadPool pool(threads);
   const learning::LearnerResult result = run_learn_request(request, prepared, in.train, in.train_data, in.eval_data,

@@ -14,6 +14,7 @@
 #include "engine/random_stream.hpp"
 #include "experiments/controller_policy.hpp"
 #include "experiments/on_policy.hpp"
+#include "experiments/sar_episode_source.hpp"
 #include "learning/estimators.hpp"
 #include "learning/frequency_baseline.hpp"
 #include "learning/isem.hpp"
@@ -31,7 +32,7 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 
 learning::JointController learn(const SweepConfig& config, const CellKey& key, const models::Scenario& scenario,
                                 const PreparedData& data, SharedRuns& shared, engine::ThreadPool& pool,
-                                CellMetrics& m, bool& scored_eval) {
+                                CellMetrics& m, bool& scored_eval, const std::string& scenario_hash) {
   const learning::Learner& learner = learner_of(key.algorithm);
   learning::LearnerRun run;
   run.train = &data.train;
@@ -50,6 +51,12 @@ learning::JointController learn(const SweepConfig& config, const CellKey& key, c
         .discounted_return.mean;
   };
   run.pool = &pool;
+  // A learner that simulates runs the scenario.
+  std::optional<SarEpisodeSource> simulator;
+  if (learner.needs_simulator()) {
+    simulator.emplace(scenario, scenario_hash);
+    run.simulator = &*simulator;
+  }
   // The run holds one controller (its per-iteration objectives are negligible beside it).
   const std::size_t run_bytes = controller_bytes(data.train.shapes(std::vector<int>{key.Q}));
   run.share_run = [&shared, &key, run_bytes](int slot, int iteration, const std::function<learning::PoemResult()>& go) {
@@ -115,7 +122,8 @@ CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models:
   const auto t_learn = Clock::now();
   const auto prepared = cache.prepared(key.rho, key.repetition, key.K);
   bool learner_scored_eval = false;
-  const learning::JointController best = learn(config, key, scenario, *prepared, shared, pool, m, learner_scored_eval);
+  const learning::JointController best = learn(config, key, scenario, *prepared, shared, pool, m, learner_scored_eval,
+                                               cache.scenario_hash());
   m.learn_seconds = seconds_since(t_learn);
 
   const auto t_eval = Clock::now();

@@ -45,6 +45,7 @@ struct PreparedData {
 class DataCache {
  public:
   DataCache(const SweepConfig& config, const models::Scenario& scenario, std::string hash, engine::ThreadPool& pool);
+  const std::string& scenario_hash() const { return hash_; }
   // Thread-safe; the first caller for a key builds it, the others wait for it.
   std::shared_ptr<const RepetitionData> get(double rho, int repetition);
   std::shared_ptr<const PreparedData> prepared(double rho, int repetition, int K);

@@ -1,0 +1,133 @@
+// `mcem`, Monte-Carlo EM with the simulator (learning/mcem.hpp), as a registered learner. Not
+// batch: it needs an EpisodeSource (LearnerRun::simulator). Beyond the paper.
+// Section "mcem": init (frequency | awr | a controller file), iterations T (30),
+// episodes_per_iteration N (200), epsilon E (0.1), em_steps (3), validation_episodes V (200),
+// noise eta (0.05); |Q| is the run's. With init "awr" the "awr" section's fields apply.
+#include <filesystem>
+#include <stdexcept>
+
+#include "learning/awr.hpp"
+#include "learning/controller_io.hpp"
+#include "learning/frequency_baseline.hpp"
+#include "learning/learner_registry.hpp"
+#include "learning/mcem.hpp"
+#include "learning/valid_sets.hpp"
+
+namespace learning {
+
+namespace {
+
+using nlohmann::json;
+
+struct McemLearnerSettings final : LearnerSettings {
+  std::string init = "frequency";  // "frequency", "awr", or the controller file as written
+  std::filesystem::path init_file;  // the file resolved against the config's folder
+  McemSettings mcem;
+  AwrSettings awr;  // init "awr"
+  json to_json() const override {
+    return {{"mcem",
+             {{"init", init},
+              {"iterations", mcem.iterations},
+              {"episodes_per_iteration", mcem.episodes_per_iteration},
+              {"epsilon", mcem.epsilon},
+              {"em_steps", mcem.em_steps},
+              {"validation_episodes", mcem.validation_episodes},
+              {"noise", mcem.noise}}},
+            {"awr", {{"beta", awr.beta}, {"w_max", awr.w_max}, {"greedy", awr.greedy}}}};
+  }
+};
+
+JointController init_controller(const McemLearnerSettings& s, const LearningData& train) {
+  if (s.init == "frequency") return frequency_controller(train, train.valid);
+  if (s.init == "awr") return awr_controller(train, s.awr);
+  return load_controller(s.init_file);
+}
+
+class McemLearner final : public Learner {
+ public:
+  std::string name() const override { return "mcem"; }
+  std::string label() const override { return "Monte-Carlo EM"; }
+  bool beyond_paper() const override { return true; }
+  bool has_nodes() const override { return true; }
+  bool needs_simulator() const override { return true; }
+  std::vector<std::string> sections() const override { return {"mcem", "awr"}; }
+  std::vector<LearnerField> fields() const override {
+    using K = LearnerField::Kind;
+    return {{"mcem", "init", K::text, "frequency", "the start's rows: frequency | awr | a controller file"},
+            {"mcem", "iterations", K::integer, "30", "iterations T"},
+            {"mcem", "episodes_per_iteration", K::integer, "200", "episodes N collected with the current controller"},
+            {"mcem", "epsilon", K::number, "0.1", "share E of uniformly random decisions in the collected episodes"},
+            {"mcem", "em_steps", K::integer, "3", "PoEM updates per iteration on its N episodes"},
+            {"mcem", "validation_episodes", K::integer, "200", "episodes V on common seeds that accept or reject"},
+            {"mcem", "noise", K::number, "0.05", "eta: the start mixes each init row with eta Dirichlet(1)"},
+            {"awr", "beta", K::number, "1", "init awr: its temperature"},
+            {"awr", "w_max", K::number, "20", "init awr: its weight cap"},
+            {"awr", "greedy", K::boolean, "true", "init awr: greedy"}};
+  }
+  std::shared_ptr<const LearnerSettings> parse(const SectionLookup& sections) const override {
+    auto s = std::make_shared<McemLearnerSettings>();
+    if (const engine::JsonObject* m = sections("mcem")) {
+      m->only({"init", "iterations", "episodes_per_iteration", "epsilon", "em_steps", "validation_episodes", "noise"});
+      s->init = m->string_or("init", s->init, 1);
+      if (s->init != "frequency" && s->init != "awr") {
+        // A controller file, relative to the config's folder; read now, so a bad file fails first.
+        const std::filesystem::path file(s->init);
+        const std::filesystem::path base = std::filesystem::path(m->source().file).parent_path();
+        s->init_file = file.is_absolute() || base.empty() ? file : base / file;
+        try {
+          load_controller(s->init_file);
+        } catch (const std::exception& e) {
+          m->fail("init", std::string("expected \"frequency\", \"awr\" or a controller file: ") + e.what());
+        }
+      }
+      s->mcem.iterations = static_cast<int>(m->integer_or("iterations", s->mcem.iterations, 1, 100'000));
+      s->mcem.episodes_per_iteration = static_cast<std::size_t>(
+          m->integer_or("episodes_per_iteration", static_cast<std::int64_t>(s->mcem.episodes_per_iteration), 1, 10'000'000));
+      s->mcem.epsilon = m->number_or("epsilon", s->mcem.epsilon, 0.0, 1.0);
+      s->mcem.em_steps = static_cast<int>(m->integer_or("em_steps", s->mcem.em_steps, 1, 100'000));
+      s->mcem.validation_episodes = static_cast<std::size_t>(
+          m->integer_or("validation_episodes", static_cast<std::int64_t>(s->mcem.validation_episodes), 1, 10'000'000));
+      s->mcem.noise = m->number_or("noise", s->mcem.noise, 0.0, 1.0);
+    }
+    if (const engine::JsonObject* a = sections("awr")) {
+      a->only({"beta", "w_max", "greedy"});
+      s->awr.beta = a->number_or("beta", s->awr.beta, engine::Interval::positive());
+      s->awr.w_max = a->number_or("w_max", s->awr.w_max, engine::Interval::positive(1e300));
+      s->awr.greedy = a->boolean_or("greedy", s->awr.greedy);
+    }
+    return s;
+  }
+  LearnerResult learn(const LearnerSettings& settings, const LearnerRun& run) const override {
+    const auto& s = dynamic_cast<const McemLearnerSettings&>(settings);
+    if (run.simulator == nullptr) throw std::invalid_argument("mcem simulates: it needs an environment (a scenario or a problem)");
+    if (run.nodes.size() != 1) throw std::invalid_argument("mcem: one |Q| for every agent");
+    McemSettings m = s.mcem;
+    m.nodes = run.nodes.front();
+    const std::vector<ActionRestriction> restrictions =
+        run.restrict_to_initiation_sets ? action_restrictions(*run.train) : std::vector<ActionRestriction>{};
+    const McemResult r = run_mcem(init_controller(s, *run.train), restrictions, *run.simulator, m,
+                                  run.seeds.simulation, *run.pool);
+    LearnerResult out;
+    out.controller = r.controller;
+    out.simulated_episodes = r.simulated_episodes;
+    json iterations = json::array();
+    for (const auto& it : r.iterations) {
+      out.curve.push_back({it.simulated_episodes, it.accepted ? it.candidate_value : it.current_value});
+      iterations.push_back({{"iteration", it.iteration},
+                            {"simulated_episodes", it.simulated_episodes},
+                            {"current_value", it.current_value},
+                            {"candidate_value", it.candidate_value},
+                            {"objective_ess", it.objective_ess},
+                            {"weight_ess", it.weight_ess},
+                            {"accepted", it.accepted}});
+    }
+    out.log = {{"iterations", std::move(iterations)}, {"accepted", r.accepted}};
+    return out;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Learner> make_mcem_learner() { return std::make_unique<McemLearner>(); }
+
+}  // namespace learning
