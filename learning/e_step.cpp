@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "learning/forward.hpp"
 
@@ -16,12 +17,80 @@ constexpr double kNegInf = -std::numeric_limits<double>::infinity();
 // units), so chunk sums stay below exp(300) * (number of terms): far from overflow.
 constexpr double kRescaleMargin = 300.0;
 
+// Block scales (e_step.hpp): a value x with exponent e stands for x * 2^e. kNoExponent marks an
+// empty block (or weight), which takes the exponent of its first contribution.
+constexpr int kNoExponent = std::numeric_limits<int>::min();
+// A term exp(d) with d >= this is taken as the double exp(d) at exponent 0, which is what a
+// single scale computes; below, it is split into a mantissa in [1, 2) and an exponent.
+constexpr double kDirectLog = -700.0;
+// The backward pass's S is brought back near 1 when it falls below this (a power of two, so
+// the rounding of everything computed from it is unchanged).
+constexpr double kRenormalizeBelow = 0x1p-200;
+constexpr double kLn2 = 0.693147180559945309417232121458176568;
+
+// 2^k for k <= 0: 0 below the subnormal range.
+double pow2(int k) { return std::ldexp(1.0, k); }
+
+// exp(d), d <= 0, as a mantissa and a binary exponent: frexp of exp(d) where that is a normal
+// double (so mantissa * 2^exponent is exp(d) bit for bit), computed from d below.
+std::pair<double, int> split_exp(double d) {
+  int e = 0;
+  if (d >= kDirectLog) {
+    const double m = std::frexp(std::exp(d), &e);
+    return {m, e};
+  }
+  e = static_cast<int>(std::floor(d / kLn2));
+  return {std::exp(d - e * kLn2), e};
+}
+
+// x * 2^ex += y * 2^ey, at the larger of the two exponents.
+void add_at(double& x, int& ex, double y, int ey) {
+  if (!(y > 0.0)) return;
+  if (!(x > 0.0)) {
+    x = y;
+    ex = ey;
+  } else if (ey == ex) {
+    x += y;
+  } else if (ey > ex) {
+    x = x * pow2(ex - ey) + y;
+    ex = ey;
+  } else {
+    x += y * pow2(ey - ex);
+  }
+}
+
+// Before a contribution at exponent e is added to a block at exponent `be`: the factor 2^(e - be)
+// that the contribution takes. When e is the larger, the block moves up to e instead (its
+// values times 2^(be - e), by `rescale`) and the factor is 1; an empty block takes e.
+template <class Rescale>
+double align(int& be, int e, Rescale&& rescale) {
+  if (be == e) return 1.0;
+  if (be == kNoExponent) {
+    be = e;
+    return 1.0;
+  }
+  if (e > be) {
+    rescale(pow2(be - e));
+    be = e;
+    return 1.0;
+  }
+  return pow2(e - be);
+}
+
+// The rows of seen slot s in delta and lambda: one block.
+auto delta_block(AgentCounts& c, int s, int Q) { return c.delta.middleRows(static_cast<Eigen::Index>(s) * Q, Q); }
+auto lambda_block(AgentCounts& c, int s, int Q) { return c.lambda.middleRows(static_cast<Eigen::Index>(s) * Q, Q); }
+auto cdelta_block(const AgentCounts& c, int s, int Q) { return c.delta.middleRows(static_cast<Eigen::Index>(s) * Q, Q); }
+auto clambda_block(const AgentCounts& c, int s, int Q) { return c.lambda.middleRows(static_cast<Eigen::Index>(s) * Q, Q); }
+
 void shape_counts(AgentCounts& c, const ControllerShape& s, std::size_t seen) {
   const auto rows = static_cast<Eigen::Index>(seen) * s.nodes;
   c.mu = Eigen::VectorXd::Zero(s.nodes);
   c.lambda0 = RowMatrix::Zero(s.nodes, s.actions);
   c.delta = RowMatrix::Zero(rows, s.nodes);
   c.lambda = RowMatrix::Zero(rows, s.actions);
+  c.first_exponent = kNoExponent;
+  c.block_exponent.assign(seen, kNoExponent);
 }
 
 void zero_counts(AgentCounts& c) {
@@ -29,20 +98,94 @@ void zero_counts(AgentCounts& c) {
   c.lambda0.setZero();
   c.delta.setZero();
   c.lambda.setZero();
+  c.first_exponent = kNoExponent;
+  std::fill(c.block_exponent.begin(), c.block_exponent.end(), kNoExponent);
 }
 
-void scale_counts(AgentCounts& c, double f) {
-  c.mu *= f;
-  c.lambda0 *= f;
-  c.delta *= f;
-  c.lambda *= f;
+// Counts times f = m 2^e (split_exp): the values times m, the exponents plus e; the same bits
+// as a multiplication by f wherever that stays normal.
+void scale_counts(AgentCounts& c, std::pair<double, int> f) {
+  const int Q = static_cast<int>(c.mu.size());
+  if (c.first_exponent != kNoExponent) {
+    c.mu *= f.first;
+    c.lambda0 *= f.first;
+    c.first_exponent += f.second;
+  }
+  for (std::size_t s = 0; s < c.block_exponent.size(); ++s) {
+    int& be = c.block_exponent[s];
+    if (be == kNoExponent) continue;
+    delta_block(c, static_cast<int>(s), Q) *= f.first;
+    lambda_block(c, static_cast<int>(s), Q) *= f.first;
+    be += f.second;
+  }
 }
 
-void add_scaled(AgentCounts& to, const AgentCounts& from, double f) {
-  to.mu += f * from.mu;
-  to.lambda0 += f * from.lambda0;
-  to.delta += f * from.delta;
-  to.lambda += f * from.lambda;
+// to += f * from, f = m 2^e, block by block at each block's scale.
+void add_scaled(AgentCounts& to, const AgentCounts& from, std::pair<double, int> f) {
+  const int Q = static_cast<int>(to.mu.size());
+  if (from.first_exponent != kNoExponent) {
+    const double g = f.first * align(to.first_exponent, from.first_exponent + f.second, [&](double r) {
+      to.mu *= r;
+      to.lambda0 *= r;
+    });
+    to.mu += g * from.mu;
+    to.lambda0 += g * from.lambda0;
+  }
+  for (std::size_t s = 0; s < from.block_exponent.size(); ++s) {
+    if (from.block_exponent[s] == kNoExponent) continue;
+    const int si = static_cast<int>(s);
+    const double g = f.first * align(to.block_exponent[s], from.block_exponent[s] + f.second, [&](double r) {
+      delta_block(to, si, Q) *= r;
+      lambda_block(to, si, Q) *= r;
+    });
+    delta_block(to, si, Q) += g * cdelta_block(from, si, Q);
+    lambda_block(to, si, Q) += g * clambda_block(from, si, Q);
+  }
+}
+
+// A block's values times 2^e, when every nonzero value stays comfortably normal (then exactly,
+// and the exponent becomes 0); otherwise the block keeps its own exponent. Empty blocks get 0.
+template <class A, class B>
+void settle(int& e, A&& a, B&& b) {
+  if (e == kNoExponent) {
+    e = 0;
+    return;
+  }
+  if (e == 0) return;
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  const auto range = [&](const auto& m) {
+    for (Eigen::Index i = 0; i < m.rows(); ++i)
+      for (Eigen::Index k = 0; k < m.cols(); ++k) {
+        const double x = std::abs(m(i, k));
+        if (x == 0.0) continue;
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+  };
+  range(a);
+  range(b);
+  if (hi == 0.0) {
+    e = 0;
+    return;
+  }
+  if (std::ilogb(hi) + e > 1000 || std::ilogb(lo) + e < -1000) return;
+  const double f = std::ldexp(1.0, e);
+  a *= f;
+  b *= f;
+  e = 0;
+}
+
+void settle_counts(AgentCounts& c) {
+  const int Q = static_cast<int>(c.mu.size());
+  {
+    Eigen::Map<RowMatrix> mu(c.mu.data(), 1, c.mu.size());
+    settle(c.first_exponent, mu, c.lambda0);
+  }
+  for (std::size_t s = 0; s < c.block_exponent.size(); ++s) {
+    auto d = delta_block(c, static_cast<int>(s), Q);
+    auto l = lambda_block(c, static_cast<int>(s), Q);
+    settle(c.block_exponent[s], d, l);
+  }
 }
 
 // A chunk's scratch and partial sums (EStep::Chunk, which the header only declares).
@@ -52,8 +195,10 @@ struct ChunkScratch {
   std::vector<double> alpha;       // (decisions in the episode) x stride
   std::vector<double> scale;       // s_j
   std::vector<double> log_l;       // log L(j)
-  std::vector<double> weight;      // Ctilde_j
-  std::vector<double> log_w;       // per epoch of the episode
+  std::vector<double> weight;      // Ctilde_j, at the exponent weight_exp[j]
+  std::vector<int> weight_exp;
+  std::vector<double> log_w;       // per epoch of the episode: its term, at the exponent log_w_exp
+  std::vector<int> log_w_exp;
   std::vector<std::size_t> pos;    // per agent: its first decision in the episode's rows
   std::vector<double> work;        // 4 x stride: the backward vectors when |Q| is not fixed at compile time
   std::vector<AgentCounts> counts;
@@ -80,11 +225,12 @@ struct BackwardVectors<Eigen::Dynamic> {
 // sum_q alphahat_j(q) b_j(q), which is exactly the total weight of the sub-episodes ending at or
 // after j: S_j = S_{j+1} + C_j. Nothing here can overflow or underflow whatever the episode
 // length, and no logarithm is needed. `delta_t`: the agent's delta with every observation block
-// transposed; `C`: Ctilde_j; `alpha`: the rows alphahat_j, `stride` apart.
+// transposed; `C`: Ctilde_j at the exponents `Ce` (block scales, e_step.hpp: S carries an
+// exponent ES, and each count block is aligned to it); `alpha`: the rows alphahat_j, `stride` apart.
 template <int QN>
 void backward_n(const Controller& c, const double* delta_t, const int* obs, const int* act, const int* slot,
-                const double* alpha, std::size_t stride, const double* C, std::size_t jstart, AgentCounts& cnt,
-                double* work) {
+                const double* alpha, std::size_t stride, const double* C, const int* Ce, std::size_t jstart,
+                AgentCounts& cnt, double* work) {
   using namespace detail;
   const int Q = c.nodes(), M = c.actions();
   const auto column = [&](double* block, int m) { return ColumnMap<QN>(block + m, Q, Eigen::InnerStride<>(M)); };
@@ -92,21 +238,43 @@ void backward_n(const Controller& c, const double* delta_t, const int* obs, cons
   BackwardVectors<QN> bv(Q, work);
   auto &v = bv.v, &w = bv.w, &u = bv.u, &g = bv.g;
   double S = 0.0;
+  int ES = kNoExponent;
+  const auto block_rescale = [&](int s) {
+    return [&cnt, s, Q](double r) {
+      delta_block(cnt, s, Q) *= r;
+      lambda_block(cnt, s, Q) *= r;
+    };
+  };
   v.setConstant(1.0 / Q);
   for (std::size_t j = jstart;; --j) {
-    S += C[j];
+    add_at(S, ES, C[j], Ce[j]);
+    if (S > 0.0 && S < kRenormalizeBelow) {  // a power of two: nothing computed from S rounds differently
+      int e = 0;
+      S = std::frexp(S, &e);
+      ES += e;
+    }
     const ConstVecMap<QN> a(alpha + j * stride, Q);
-    // lambda counts at j (and mu at j = 0): S alphahat_j .* v_j / (alphahat_j . v_j).
+    // The factor that S's exponent takes in the block that the counts at j go to.
+    double f = 0.0;
     if (S > 0.0) {
+      f = j == 0 ? align(cnt.first_exponent, ES,
+                         [&](double r) {
+                           cnt.mu *= r;
+                           cnt.lambda0 *= r;
+                         })
+                 : align(cnt.block_exponent[static_cast<std::size_t>(slot[j])], ES, block_rescale(slot[j]));
+    }
+    // lambda counts at j (and mu at j = 0): S alphahat_j .* v_j / (alphahat_j . v_j).
+    if (f > 0.0) {
       const double z = seq_dot(a, v);
       if (z > 0.0) {
         const Share share(S, z);
         if (j == 0) {
-          share.into(g, 1.0, a, v);
+          share.into(g, f, a, v);
           column(cnt.lambda0.data(), act[0]) += g;
           cnt.mu += g;
         } else {
-          share.add_to(column(cnt.lambda.data() + static_cast<std::ptrdiff_t>(slot[j]) * Q * M, act[j]), 1.0, a, v);
+          share.add_to(column(cnt.lambda.data() + static_cast<std::ptrdiff_t>(slot[j]) * Q * M, act[j]), f, a, v);
         }
       }
     }
@@ -128,13 +296,24 @@ void backward_n(const Controller& c, const double* delta_t, const int* obs, cons
     const BlockMap<QN> D = block(c.delta.data(), o);
     CountBlockMap<QN> counts(cnt.delta.data() + static_cast<std::ptrdiff_t>(slot[j]) * Q * Q, Q, Q);
     const Share share(S, Z);
-    for (int q = 0; q < Q; ++q) {
-      if (ap[q] == 0.0) continue;
-      share.add_to(counts.row(q).transpose(), ap[q], D.row(q).transpose(), w);
+    if (f > 0.0)
+      for (int q = 0; q < Q; ++q) {
+        if (ap[q] == 0.0) continue;
+        share.add_to(counts.row(q).transpose(), ap[q] * f, D.row(q).transpose(), w);
+      }
+    // C_{j-1} at S's exponent; when it is the heavier, S moves to C's exponent instead.
+    double cj = C[j - 1];
+    if (cj > 0.0 && Ce[j - 1] != ES) {
+      if (Ce[j - 1] < ES) {
+        cj *= pow2(Ce[j - 1] - ES);
+      } else {
+        S *= pow2(ES - Ce[j - 1]);
+        ES = Ce[j - 1];
+      }
     }
     // y b_{j-1} = S u / su + y C_{j-1} with y = Z / su = alphahat_{j-1} . (u / su).
     // (Divisions, not reciprocals: su may be subnormal.)
-    const double y = Z / su, cy = y * C[j - 1];
+    const double y = Z / su, cy = y * cj;
     v = ((S * (u / su)).array() + cy).matrix();
     const double sv = seq_sum(v);
     if (sv > 0.0) {
@@ -195,7 +374,9 @@ EStep::EStep(const LearningData& data, std::span<const ControllerShape> shapes, 
     ch->scale.resize(D);
     ch->log_l.resize(D);
     ch->weight.resize(D);
+    ch->weight_exp.resize(D);
     ch->log_w.resize(max_epochs);
+    ch->log_w_exp.resize(max_epochs);
     ch->work.resize(4 * stride);
     ch->pos.resize(shapes_.size());
     ch->counts.resize(shapes_.size());
@@ -280,13 +461,28 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
       ch.ref = ref_k;
     } else if (ref_k > ch.ref + kRescaleMargin) {
       const double f = std::exp(ch.ref - ref_k);
-      for (auto& c : ch.counts) scale_counts(c, f);
+      const auto fs = split_exp(ch.ref - ref_k);
+      for (auto& c : ch.counts) scale_counts(c, fs);
       ch.objective *= f;
       ch.ref = ref_k;
     }
+    // Each term against the chunk's reference: exp(d) as a single scale computes it, or, far
+    // below the reference (where that double loses digits or is 0), a mantissa and an exponent.
+    // A term below exp(kDirectLog) adds nothing to the objective (>= 1) at double precision.
     for (std::size_t e = eb; e < ee; ++e) {
-      ch.log_w[e - eb] = ch.log_w[e - eb] == kNegInf ? 0.0 : std::exp(ch.log_w[e - eb] - ch.ref);
-      ch.objective += ch.log_w[e - eb];
+      const double lw = ch.log_w[e - eb];
+      int& te = ch.log_w_exp[e - eb];
+      te = 0;
+      if (lw == kNegInf) {
+        ch.log_w[e - eb] = 0.0;
+      } else if (lw - ch.ref >= kDirectLog) {
+        ch.log_w[e - eb] = std::exp(lw - ch.ref);
+        ch.objective += ch.log_w[e - eb];
+      } else {
+        const auto [m, x] = split_exp(lw - ch.ref);
+        ch.log_w[e - eb] = m;
+        te = x;
+      }
     }
 
     // Combined backward message and counts, agent by agent.
@@ -296,10 +492,12 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
       if (J == 0) continue;
       // Ctilde_j: the terms w_e / exp(ref) of the epochs whose last decision of agent n is j.
       double* C = ch.weight.data() + pos[n];
+      int* Ce = ch.weight_exp.data() + pos[n];
       std::fill(C, C + J, 0.0);
+      std::fill(Ce, Ce + J, 0);
       for (std::size_t e = eb; e < ee; ++e) {
         const int j = d.last[e * N + n];
-        if (j >= 0) C[j] += ch.log_w[e - eb];
+        if (j >= 0) add_at(C[j], Ce[j], ch.log_w[e - eb], ch.log_w_exp[e - eb]);
       }
       std::size_t jstart = J;
       while (jstart > 0 && !(C[jstart - 1] > 0.0)) --jstart;
@@ -307,7 +505,7 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
       detail::with_nodes(c.nodes(), [&](auto qn) {
         backward_n<decltype(qn)::value>(c, delta_transposed_[n].data(), d.observation.data() + b, d.action.data() + b,
                                         d.observation_slot.data() + b, ch.alpha.data() + pos[n] * stride, stride, C,
-                                        jstart - 1, ch.counts[n], ch.work.data());
+                                        Ce, jstart - 1, ch.counts[n], ch.work.data());
       });
     }
   }
@@ -339,14 +537,19 @@ const ExpectedCounts& EStep::run(const JointController& controller, engine::Thre
   for (auto& c : result_.agents) zero_counts(c);
   result_.log_scale = ref;
   result_.log_objective = kNegInf;
-  if (ref == kNegInf) return result_;
+  if (ref == kNegInf) {
+    for (auto& c : result_.agents) settle_counts(c);
+    return result_;
+  }
   double objective = 0.0;
   for (const auto& ch : chunks_) {  // in chunk order: the same sums whatever the thread count
     if (!(ch->objective > 0.0)) continue;
     const double f = std::exp(ch->ref - ref);
     objective += f * ch->objective;
-    for (std::size_t n = 0; n < shapes_.size(); ++n) add_scaled(result_.agents[n], ch->counts[n], f);
+    const auto fs = split_exp(ch->ref - ref);
+    for (std::size_t n = 0; n < shapes_.size(); ++n) add_scaled(result_.agents[n], ch->counts[n], fs);
   }
+  for (auto& c : result_.agents) settle_counts(c);
   result_.log_objective = ref + std::log(objective);
   return result_;
 }

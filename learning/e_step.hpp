@@ -15,6 +15,14 @@
 // order. So the result does not depend on the number of threads.) The backward pass carries
 // sum-normalized vectors and the exact total weight of the sub-episodes still open, so no
 // message can overflow or underflow whatever the episode length.
+//
+// Block scales. A weight far below the largest (an episode 1e-600 below another, say) has no
+// double at the global reference. So the weights, the backward pass's S and every block of
+// counts carry a binary exponent of their own: the decision-0 block (mu and lambda0) and, per
+// seen observation, the block of its delta and lambda rows. Each block is kept at the scale of
+// its heaviest contribution, so its rows are normalized exactly whatever their weight against
+// the other blocks'. Powers of two change no rounding in the normal range, so data whose counts
+// fit a double at the global reference give the same bits as a single scale.
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -31,11 +39,17 @@ namespace learning {
 // Expected counts of one agent, relative to exp(ExpectedCounts::log_scale). delta and lambda
 // have rows only for the observations in LearningData::seen_observations[n]:
 // row s * |Q| + q holds observation seen_observations[n][s].
+// A block's true counts are its stored values * 2^exponent * exp(log_scale) (see "Block scales"
+// above); the exponent is 0 wherever the stored values fit a double at exp(log_scale), which is
+// every block of well-scaled data. The M-step normalizes each row on its own, so it needs the
+// exponents only for the MAP prior.
 struct AgentCounts {
   Eigen::VectorXd mu;  // nodes
   RowMatrix lambda0;   // nodes x actions
   RowMatrix delta;     // (seen * nodes) x nodes
   RowMatrix lambda;    // (seen * nodes) x actions
+  int first_exponent = 0;           // mu and lambda0
+  std::vector<int> block_exponent;  // per seen slot s: rows s * |Q| .. s * |Q| + |Q| - 1 of delta and lambda
 };
 
 struct ExpectedCounts {

@@ -64,13 +64,15 @@ void map_m_step(const ExpectedCounts& counts, const LearningData& data, JointCon
     const int Q = c.nodes(), O = c.observations(), M = c.actions();
     const std::uint8_t* first = prior.valid_first != nullptr ? (*prior.valid_first)[n].data() : nullptr;
     const std::uint8_t* valid = prior.valid != nullptr ? (*prior.valid)[n].data() : nullptr;
+    // Each block's own scale (e_step.hpp, "Block scales"): 2^exponent, 1 for well-scaled data.
+    const double f0 = std::ldexp(f, a.first_exponent);
     {
       const Eigen::VectorXd mu = a.mu;
-      map_row(&mu, f, alpha, nullptr, c.mu, tmp);
+      map_row(&mu, f0, alpha, nullptr, c.mu, tmp);
     }
     for (int q = 0; q < Q; ++q) {
       const Eigen::RowVectorXd in = a.lambda0.row(q);
-      map_row(&in, f, alpha, first, c.lambda0.row(q), tmp);
+      map_row(&in, f0, alpha, first, c.lambda0.row(q), tmp);
     }
     std::vector<int> slot(static_cast<std::size_t>(O), -1);
     const auto& seen = data.seen_observations[n];
@@ -83,8 +85,9 @@ void map_m_step(const ExpectedCounts& counts, const LearningData& data, JointCon
         if (s >= 0) {
           const auto from = static_cast<Eigen::Index>(s) * Q + q;
           const Eigen::RowVectorXd d_in = a.delta.row(from), l_in = a.lambda.row(from);
-          map_row(&d_in, f, alpha, nullptr, c.delta.row(to), tmp);
-          map_row(&l_in, f, alpha, mask, c.lambda.row(to), tmp);
+          const double fs = std::ldexp(f, a.block_exponent[static_cast<std::size_t>(s)]);
+          map_row(&d_in, fs, alpha, nullptr, c.delta.row(to), tmp);
+          map_row(&l_in, fs, alpha, mask, c.lambda.row(to), tmp);
         } else {  // never seen at j >= 1: the prior alone
           map_row<Eigen::RowVectorXd>(nullptr, f, alpha, nullptr, c.delta.row(to), tmp);
           map_row<Eigen::RowVectorXd>(nullptr, f, alpha, mask, c.lambda.row(to), tmp);

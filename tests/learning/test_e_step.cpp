@@ -603,3 +603,101 @@ TEST_CASE("the forward kernels with |Q| fixed at compile time equal the dynamic 
     CHECK(std::memcmp(l1.data(), l2.data(), J * sizeof(double)) == 0);
   }
 }
+
+namespace {
+
+// Two episodes whose weights differ by about 1e-600: in `heavy` agent a's first two choices have
+// behaviour probability 1e-300 each, so every term after its second decision carries 1 / B =
+// 1e600; `light` has ordinary probabilities. Observation 2 occurs only in `light`, observation 1
+// in both. No double holds the light episode's counts at the heavy one's scale.
+Dataset weights_1e600_apart(bool heavy_first) {
+  Dataset data;
+  data.header.gamma = 0.9;
+  data.header.agents = {{"a", 3, 2}, {"b", 3, 2}};
+  engine::EpisodeLog heavy;
+  heavy.decisions = {{0.0, 0, 0, 0, 1e-300}, {0.0, 1, 0, 1, 0.5}, {1.0, 0, 1, 1, 1e-300},
+                     {1.5, 1, 1, 0, 0.5},    {2.0, 0, 1, 0, 0.5}};
+  heavy.rewards = {{0.5, 1.0}, {1.5, 2.0}, {2.5, 1.0}, {3.0, 0.5}};
+  engine::EpisodeLog light;
+  light.decisions = {{0.0, 0, 0, 1, 0.5}, {0.0, 1, 0, 0, 0.5}, {1.0, 0, 2, 0, 0.5},
+                     {2.0, 0, 2, 1, 0.4}, {2.0, 1, 2, 1, 0.5}, {3.0, 0, 1, 1, 0.5}, {3.5, 0, 2, 0, 0.3}};
+  light.rewards = {{0.5, 0.2}, {1.2, 3.0}, {2.2, 1.0}, {3.2, 2.0}, {4.0, 1.5}};
+  data.episodes = heavy_first ? std::vector<engine::EpisodeLog>{heavy, light} : std::vector<engine::EpisodeLog>{light, heavy};
+  return data;
+}
+
+// Each row of `got` (true counts = stored * 2^exponent * exp(log_scale)) against the brute-force
+// row `want` (long double): the row's total to 1e-12 relative, and every entry of the normalized
+// row to 1e-12.
+void check_row(const double* got, int exponent, double log_scale, const LD* want, std::size_t size, const char* what) {
+  LD gs = 0, ws = 0;
+  for (std::size_t i = 0; i < size; ++i) {
+    gs += static_cast<LD>(got[i]);
+    ws += want[i];
+  }
+  INFO(what << ": brute-force row total " << static_cast<double>(std::log10(ws)) << " (log10)");
+  if (ws == 0) {
+    CHECK(gs == 0);
+    return;
+  }
+  const LD total = gs * std::ldexp(LD(1), exponent) * std::exp(static_cast<LD>(log_scale));
+  CHECK(std::abs(total / ws - 1) < 1e-12L);
+  for (std::size_t i = 0; i < size; ++i) CHECK(std::abs(static_cast<LD>(got[i]) / gs - want[i] / ws) < 1e-12L);
+}
+
+}  // namespace
+
+TEST_CASE("rows whose weight is 1e-600 of the largest are normalized exactly (block scales)", "[e_step]") {
+  for (bool heavy_first : {true, false})
+    for (int chunks : {1, 2}) {
+      CAPTURE(heavy_first, chunks);
+      const Dataset data = weights_1e600_apart(heavy_first);
+      const LearningData d = prepare(data);
+      engine::RandomStream s(5, {});
+      const JointController jc = sample_joint_controller(d.shapes(std::vector<int>{2, 3}), s);
+      std::vector<ControllerShape> shapes;
+      for (const auto& c : jc.agents) shapes.push_back(c.shape);
+      EStep e_step(d, shapes, chunks, 1);
+      engine::ThreadPool pool(2);
+      const ExpectedCounts& r = e_step.run(jc, pool);
+      const Brute b = brute_force(data, jc);
+      check_close(std::exp(r.log_objective - r.log_scale),
+                  b.objective / std::exp(static_cast<LD>(r.log_scale)), 1, "objective");
+      bool tiny_row = false;
+      for (std::size_t n = 0; n < jc.agents.size(); ++n) {
+        const Controller& c = jc.agents[n];
+        const auto Q = static_cast<std::size_t>(c.nodes()), O = static_cast<std::size_t>(c.observations()),
+                   M = static_cast<std::size_t>(c.actions());
+        const AgentCounts& rc = r.agents[n];
+        const BruteCounts& bc = b.counts[n];
+        check_row(rc.mu.data(), rc.first_exponent, r.log_scale, bc.mu.data(), Q, "mu");
+        for (std::size_t q = 0; q < Q; ++q)
+          check_row(rc.lambda0.data() + q * M, rc.first_exponent, r.log_scale, bc.lambda0.data() + q * M, M, "lambda0");
+        for (std::size_t si = 0; si < d.seen_observations[n].size(); ++si) {
+          const auto o = static_cast<std::size_t>(d.seen_observations[n][si]);
+          const int ex = rc.block_exponent[si];
+          for (std::size_t q = 0; q < Q; ++q) {
+            std::vector<LD> want_d(Q), want_l(M);
+            for (std::size_t q2 = 0; q2 < Q; ++q2) want_d[q2] = bc.delta[(q * O + o) * Q + q2];
+            for (std::size_t m = 0; m < M; ++m) want_l[m] = bc.lambda[(q * O + o) * M + m];
+            const LD wsum = std::accumulate(want_d.begin(), want_d.end(), LD(0));
+            if (wsum > 0 && wsum / b.objective < 1e-500L) tiny_row = true;
+            check_row(rc.delta.data() + (si * Q + q) * Q, ex, r.log_scale, want_d.data(), Q, "delta");
+            check_row(rc.lambda.data() + (si * Q + q) * M, ex, r.log_scale, want_l.data(), M, "lambda");
+          }
+        }
+      }
+      CHECK(tiny_row);  // the case is the one it claims to be
+      // And the M-step's rows, against the brute-force rows normalized in long double.
+      JointController next = jc;
+      m_step(r, d, next);
+      const auto& seen = d.seen_observations[0];
+      const auto obs2 = static_cast<std::size_t>(std::find(seen.begin(), seen.end(), 2) - seen.begin());
+      REQUIRE(obs2 < seen.size());
+      for (int q = 0; q < 2; ++q) {
+        const LD w0 = b.counts[0].delta[(static_cast<std::size_t>(q) * 3 + 2) * 2],
+                 w1 = b.counts[0].delta[(static_cast<std::size_t>(q) * 3 + 2) * 2 + 1];
+        CHECK(std::abs(static_cast<LD>(next.agents[0].delta_at(q, 2, 0)) - w0 / (w0 + w1)) < 1e-12L);
+      }
+    }
+}

@@ -135,7 +135,9 @@ TEST_CASE("the projected controller gives the executor's probabilities", "[valid
 TEST_CASE("with the restriction off, iSEM reproduces the controller stored by the code before it", "[valid_sets]") {
   // tests/data: two SAR datasets of format 1 written by macdec 0.1.0 before initiation sets existed
   // (`collect -K 40 --seed 7 --rho 0.85`, `-K 25 --seed 8`), and the fingerprint of the controller
-  // that `learn --algo isem --Q 2 --M 3 --seed 11 --tmax 3` wrote from them.
+  // that `learn --algo isem --Q 2 --M 3 --seed 11 --tmax 3` writes from them. (The fingerprint
+  // changed once since: when the E-step's blocks got scales of their own, docs/learning.md "Block
+  // scales", rows whose counts had underflowed at the global scale came out exactly.)
   const Dataset train = load_dataset(MACDEC_SOURCE_DIR "/tests/data/v1_train_k40.jsonl");
   const Dataset eval = load_dataset(MACDEC_SOURCE_DIR "/tests/data/v1_eval_k25.jsonl");
   CHECK(train.header.format_version == 1);
@@ -147,7 +149,7 @@ TEST_CASE("with the restriction off, iSEM reproduces the controller stored by th
   engine::ThreadPool pool(2);
   const std::vector<int> nodes{2};
   const IsemResult result = run_isem(prepare(train), prepare(eval), nodes, config, pool);
-  CHECK(fingerprint(result.best) == 0xe5d131d459727ab9ULL);
+  CHECK(fingerprint(result.best) == 0x9f1e25920b82ab9fULL);
   // Version 1 carries no sets, so the restriction has nothing to act on: the same controller.
   config.restrict_to_initiation_sets = true;
   CHECK(fingerprint(run_isem(prepare(train), prepare(eval), nodes, config, pool).best) == fingerprint(result.best));
