@@ -138,43 +138,65 @@ std::vector<std::vector<std::string>> Parser::per_agent(const Line& line, const 
   return out;
 }
 
+// MADP's grammar (dpomdp.spirit, start_state): 'start:' then 'uniform', a probability matrix
+// (rows of numbers, each after an end of line), a state name or a state index; or 'start
+// include:' / 'start exclude:' then a list of state names and indices. Each form is accepted on
+// the line of 'start' and on the next line (MADP's own dectiger.dpomdp writes 'start:' and
+// 'uniform' below it); probabilities on the next line may go on over several lines.
 void Parser::parse_start(const Line& line) {
   const std::string& t = line.text;
   const int S = m_.states();
   m_.start = Eigen::VectorXd::Zero(S);
-  if (starts_with(t, "start include:") || starts_with(t, "start exclude:")) {
-    const bool include = starts_with(t, "start include:");
-    const auto list = tokens(t.substr(14));
-    if (list.empty()) fail(line.number, "expected a list of states after 'start include:' / 'start exclude:'");
+  const bool include = starts_with(t, "start include:"), exclude = starts_with(t, "start exclude:");
+  std::vector<std::string> list = tokens(t.substr(include || exclude ? 14 : 6));
+  const Line* at = &line;  // the line the body is read from
+  // The body on the next line: any line that is not the next section (sections have a ':').
+  const auto next_is_body = [&] { return pos_ < lines_.size() && lines_[pos_].text.find(':') == std::string::npos; };
+  const auto all_numbers = [](const std::vector<std::string>& v) {
+    return !v.empty() && std::all_of(v.begin(), v.end(), [](const std::string& x) { return to_number(x).has_value(); });
+  };
+  if (list.empty()) {
+    if (!next_is_body())
+      fail(line.number, include || exclude ? "expected a list of states after 'start include:' / 'start exclude:'"
+                                           : "expected 'uniform', a state, an index or " + std::to_string(S) +
+                                                 " start probabilities after 'start:'");
+    const std::vector<std::string> body = tokens(lines_[pos_].text);
+    // Probabilities below 'start:' may take several lines (MADP's floats_matrix): read them
+    // as numbers, unless the body is one state index with no numbers after it.
+    const bool numbers_follow = pos_ + 1 < lines_.size() && all_numbers(tokens(lines_[pos_ + 1].text));
+    const bool one_index = body.size() == 1 && is_integer(body[0]) && (S > 1 ? !numbers_follow : body[0] == "0");
+    if (!include && !exclude && all_numbers(body) && !one_index) {
+      const std::vector<double> v = read_numbers(line, static_cast<std::size_t>(S), "start probabilities");
+      for (int s = 0; s < S; ++s) m_.start[s] = v[static_cast<std::size_t>(s)];
+      check_distribution(line.number, m_.start.data(), S, "the start distribution");
+      return;
+    }
+    at = &lines_[pos_++];
+    list = body;
+  }
+  if (include || exclude) {
     std::vector<bool> in(static_cast<std::size_t>(S), !include);
-    for (const auto& name : list) in[static_cast<std::size_t>(state_index(line, name))] = include;
+    for (const auto& name : list) in[static_cast<std::size_t>(state_index(*at, name))] = include;
     const auto count = std::count(in.begin(), in.end(), true);
-    if (count == 0) fail(line.number, "the start distribution excludes every state");
+    if (count == 0) fail(at->number, "the start distribution excludes every state");
     for (int s = 0; s < S; ++s)
       if (in[static_cast<std::size_t>(s)]) m_.start[s] = 1.0 / static_cast<double>(count);
     return;
   }
-  const auto list = tokens(t.substr(6));
   if (list.size() == 1 && list[0] == "uniform") {
     m_.start.setConstant(1.0 / S);
-  } else if (list.size() == 1 && (!to_number(list[0]) || (S > 1 && is_integer(list[0])))) {
-    m_.start[state_index(line, list[0])] = 1.0;
+  } else if (list.size() == 1 && (!to_number(list[0]) || (is_integer(list[0]) && (S > 1 || list[0] == "0")))) {
+    m_.start[state_index(*at, list[0])] = 1.0;  // a state name or index (with one state, 0 is its index)
   } else {
-    std::vector<double> v;
-    if (list.empty()) {
-      v = read_numbers(line, static_cast<std::size_t>(S), "start probabilities");
-    } else {
-      if (list.size() != static_cast<std::size_t>(S))
-        fail(line.number, "expected " + std::to_string(S) + " start probabilities, found " +
-                              std::to_string(list.size()) + " values");
-      for (const auto& x : list) {
-        const auto p = to_number(x);
-        if (!p) fail(line.number, "expected a probability, found '" + x + "'");
-        v.push_back(*p);
-      }
+    if (list.size() != static_cast<std::size_t>(S))
+      fail(at->number, "expected " + std::to_string(S) + " start probabilities, found " + std::to_string(list.size()) +
+                           " values");
+    for (int s = 0; s < S; ++s) {
+      const auto p = to_number(list[static_cast<std::size_t>(s)]);
+      if (!p) fail(at->number, "expected a probability, found '" + list[static_cast<std::size_t>(s)] + "'");
+      m_.start[s] = *p;
     }
-    for (int s = 0; s < S; ++s) m_.start[s] = v[static_cast<std::size_t>(s)];
-    check_distribution(line.number, m_.start.data(), S, "the start distribution");
+    check_distribution(at->number, m_.start.data(), S, "the start distribution");
   }
 }
 

@@ -9,6 +9,7 @@
 #include "tests/dpomdp/dpomdp_test_paths.hpp"
 #include "tests/test_temp_dir.hpp"
 
+#include "engine/text_file.hpp"
 #include "models/dpomdp/dpomdp_model.hpp"
 
 using models::dpomdp::load_dpomdp;
@@ -166,6 +167,63 @@ TEST_CASE("start distributions in all their forms", "[dpomdp][parser]") {
   e << 0.1, 0.2, 0.3, 0.4;
   CHECK(start_of("start: 0.1 0.2 0.3 0.4\n") == e);
   CHECK(start_of("start:\n0.1 0.2\n0.3 0.4\n") == e);
+}
+
+// MADP's grammar (start_state in its dpomdp.spirit) puts the keyword, matrix, state or list after
+// an end of line as well: every form on the next line gives what it gives on the line of 'start'.
+TEST_CASE("start distributions in every form on the next line", "[dpomdp][parser]") {
+  auto start_of = [](const std::string& start_lines, const char* states = "p q r s") {
+    const std::string text = std::string("agents: 1\ndiscount: 1\nvalues: reward\nstates: ") + states + "\n" +
+                             start_lines + "actions:\n1\nobservations:\n1\nT: * :\nidentity\nO: * :\nuniform\n";
+    return parse_dpomdp(text, "mem.dpomdp").start;
+  };
+  Eigen::VectorXd e(4);
+  e << 0.25, 0.25, 0.25, 0.25;
+  CHECK(start_of("start:\nuniform\n") == e);
+  e << 0, 0, 1, 0;
+  CHECK(start_of("start:\nr\n") == e);   // a state name
+  CHECK(start_of("start:\n2\n") == e);   // an index
+  e << 0.5, 0, 0, 0.5;
+  CHECK(start_of("start include:\np s\n") == e);
+  CHECK(start_of("start include:\n0 s\n") == e);
+  CHECK(start_of("start exclude:\nq 2\n") == e);
+  e << 0.1, 0.2, 0.3, 0.4;
+  CHECK(start_of("start:\n0.1 0.2 0.3 0.4\n") == e);
+  CHECK(start_of("start:\n0.1\n0.2\n0.3\n0.4\n") == e);  // one row per line
+  e << 0, 1, 0, 0;
+  CHECK(start_of("start:\n0\n1\n0\n0\n") == e);  // integers on several lines are probabilities, not an index
+  // One state: its index 0 and the probability 1 mean the same, on either line.
+  Eigen::VectorXd one(1);
+  one << 1.0;
+  for (const char* form : {"start: 0\n", "start:\n0\n", "start: 1\n", "start:\n1\n", "start:\nonly\n"})
+    CHECK(start_of(form, "only") == one);
+  // Errors name the line the body is on.
+  const std::string pre = "agents: 1\ndiscount: 1\nvalues: reward\nstates: p q\n";
+  refused(pre + "start:\nactions:\n1\n", 5, "expected 'uniform', a state, an index or 2 start probabilities after 'start:'");
+  refused(pre + "start include:\nactions:\n1\n", 5, "expected a list of states after 'start include:'");
+  refused(pre + "start:\nz\nactions:\n1\n", 6, "unknown state 'z'");
+  refused(pre + "start:\n0.5 0.6\nactions:\n1\n", 5, "the start distribution sums to 1.1");
+  refused(pre + "start exclude:\np 1\nactions:\n1\n", 6, "excludes every state");
+  refused(pre + "start:\nuniform p\nactions:\n1\n", 6, "expected a probability, found 'uniform'");
+}
+
+// MADP's own dectiger.dpomdp writes 'start:' and 'uniform' on the next line: the committed
+// Dec-Tiger with that layout is the same problem.
+TEST_CASE("Dec-Tiger with 'start:' and 'uniform' on two lines, as MADP writes it", "[dpomdp][parser]") {
+  const Model a = load_dpomdp(kProblems + "dectiger.dpomdp");
+  std::string text = engine::read_text_file(kProblems + "dectiger.dpomdp");
+  const auto at = text.find("start: uniform\n");
+  REQUIRE(at != std::string::npos);
+  text.replace(at, 15, "start:\nuniform\n");
+  const Model b = parse_dpomdp(text, "dectiger.dpomdp");
+  CHECK(b.start == a.start);
+  CHECK(b.states() == 2);
+  CHECK(b.joint_actions() == a.joint_actions());
+  for (std::size_t ja = 0; ja < a.transition.size(); ++ja) {
+    CHECK(b.transition[ja] == a.transition[ja]);
+    CHECK(b.observation[ja] == a.observation[ja]);
+  }
+  CHECK(b.reward == a.reward);
 }
 
 TEST_CASE("agents by name, counts, joint indices and one-line keyword forms", "[dpomdp][parser]") {
