@@ -207,15 +207,24 @@ int run_dpomdp_sweep(const std::vector<std::string>& args) {
   po::options_description options("dpomdp-sweep options");
   options.add_options()("config", po::value<std::string>()->required(), "sweep config (JSON), e.g. configs/dpomdp.json")(
       "output-dir", po::value<std::string>(), "write the results here instead of the config's output_dir")(
-      "threads", po::value<unsigned>()->default_value(1), "worker threads (results do not depend on them)");
+      "threads", po::value<unsigned>()->default_value(1), "worker threads (results do not depend on them)")(
+      "reports-only", po::bool_switch(),
+      "rewrite summary, estimators, claims and report from the folder's records.jsonl (no cell is run; the "
+      "folder's config.json must be this config)");
   po::positional_options_description positional;
   positional.add("config", 1);
   po::variables_map vm;
-  if (!parse_options("dpomdp-sweep", "CONFIG [--output-dir DIR] [--threads N]", args, options, vm, &positional))
+  if (!parse_options("dpomdp-sweep", "CONFIG [--output-dir DIR] [--threads N] [--reports-only]", args, options, vm,
+                     &positional))
     return 0;
   auto config = dpomdp::load_sweep_config(vm["config"].as<std::string>());
   if (vm.count("output-dir")) config.output_dir = vm["output-dir"].as<std::string>();
   engine::ThreadPool pool(threads_of(vm));
+  if (vm["reports-only"].as<bool>()) {
+    dpomdp::rewrite_reports(config);
+    std::cout << "rewrote " << config.output_dir << "/{summary.csv,summary.json,estimators.csv,claims.md,report.md}\n";
+    return 0;
+  }
   dpomdp::run_sweep(config, pool, std::cerr);
   std::cout << "wrote " << config.output_dir << "/{records.jsonl,summary.csv,summary.json,claims.md,report.md}\n";
   return 0;

@@ -5,12 +5,14 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <tuple>
 
 #include "engine/atomic_file.hpp"
 #include "engine/random_stream.hpp"
+#include "engine/text_file.hpp"
 #include "experiments/dpomdp/dpomdp_experiments.hpp"
 #include "engine/json_input.hpp"
 #include "experiments/statistics.hpp"
@@ -84,14 +86,6 @@ SweepConfig load_sweep_config(const std::string& file) {
   return c;
 }
 
-double t_critical_95(int df) {
-  static const double table[] = {6.314, 2.920, 2.353, 2.132, 2.015, 1.943, 1.895, 1.860, 1.833, 1.812,
-                                 1.796, 1.782, 1.771, 1.761, 1.753, 1.746, 1.740, 1.734, 1.729, 1.725,
-                                 1.721, 1.717, 1.714, 1.711, 1.708, 1.706, 1.703, 1.701, 1.699, 1.697};
-  if (df < 1) return std::numeric_limits<double>::infinity();
-  return df <= 30 ? table[df - 1] : 1.645;
-}
-
 namespace {
 
 struct Record {
@@ -156,20 +150,11 @@ std::string fmt(double v, int digits = 3) {
   return b;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-// Welch's t of mean(a) - mean(b) and its (floored) Welch-Satterthwaite degrees of freedom.
+// Welch's t of mean(a) - mean(b) (experiments/statistics.hpp) and its floored Welch-Satterthwaite
+// degrees of freedom.
 std::pair<double, int> welch(const std::vector<double>& a, const std::vector<double>& b) {
-  const auto sa = summarize(a), sb = summarize(b);
-  const double va = sa.sd * sa.sd / sa.n, vb = sb.sd * sb.sd / sb.n;
-  const double se = std::sqrt(va + vb);
-  if (se == 0.0) return {sa.mean == sb.mean ? 0.0 : std::copysign(INFINITY, sa.mean - sb.mean), sa.n + sb.n - 2};
-  const double df = (va + vb) * (va + vb) / (va * va / (sa.n - 1) + vb * vb / (sb.n - 1));
-  return {(sa.mean - sb.mean) / se, std::max(1, static_cast<int>(std::floor(df)))};
+  const experiments::TTest w = experiments::welch_t(b, a);
+  return {w.t, std::max(1, static_cast<int>(std::floor(w.df)))};
 }
 
 using CellKey = std::tuple<std::string, int, int, int>;  // problem, Q, K, M
@@ -383,17 +368,17 @@ std::string claims_text(const SweepConfig& config, std::map<CellKey, std::vector
           std::vector<double> d(v.size());
           for (std::size_t i = 0; i < v.size(); ++i) d[i] = v[i] - poem[i];
           const auto sd = summarize(d);
-          const double t1 = sd.se > 0 ? sd.mean / sd.se : (sd.mean > 0 ? INFINITY : sd.mean < 0 ? -INFINITY : 0.0);
-          const double c1 = t_critical_95(sd.n - 1);
+          const double t1 = experiments::paired_t(d).t;
+          const double c1 = experiments::t_critical_95(sd.n - 1);
           const bool ok1 = t1 > c1;
           c1_yes += ok1;
           ++c1_all;
           std::vector<double> ap, ai;
-          const double mp = median(poem), mi = median(v);
+          const double mp = experiments::median(poem), mi = experiments::median(v);
           for (double x : poem) ap.push_back(std::abs(x - mp));
           for (double x : v) ai.push_back(std::abs(x - mi));
           const auto [t3, df3] = welch(ap, ai);
-          const double c3 = t_critical_95(df3);
+          const double c3 = experiments::t_critical_95(df3);
           const bool ok3 = t3 > c3;
           c3_yes += ok3;
           ++c3_all;
@@ -445,6 +430,100 @@ std::string report_text(const SweepConfig& config, std::map<CellKey, std::vector
 }
 
 }  // namespace
+
+namespace {
+
+// A record of records.jsonl (to_json's fields) back into a Record; `at` names the file and line.
+Record record_from_json(const nlohmann::json& j, const std::string& file, std::size_t line) {
+  try {
+    Record r;
+    r.problem = j.at("problem").get<std::string>();
+    r.Q = j.at("Q").get<int>();
+    r.K = j.at("K").get<int>();
+    r.M = j.at("M").get<int>();
+    r.repetition = j.at("repetition").get<int>();
+    r.exact_infinite = j.at("exact_infinite").get<double>();
+    r.exact_horizon = j.at("exact_horizon").get<double>();
+    r.offpolicy_test = j.at("offpolicy_test").get<double>();
+    r.test_ess = j.at("test_ess").get<double>();
+    r.eval_value = j.at("eval_value").get<double>();
+    for (const auto& [name, v] : j.at("estimates").items())
+      r.estimates[name] = v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>();
+    r.at_references = j.at("reference_values").get<std::vector<double>>();
+    r.isem_iterations = j.at("isem_iterations").get<int>();
+    r.poem_iterations = j.at("poem_iterations").get<int>();
+    r.seconds = j.at("seconds").get<double>();
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    throw engine::InputError(file, "", std::string("expected a dpomdp-sweep record (") + e.what() + ")", line);
+  }
+}
+
+}  // namespace
+
+void rewrite_reports(const SweepConfig& config) {
+  namespace fs = std::filesystem;
+  const fs::path dir = config.output_dir;
+  const std::string config_file = (dir / "config.json").string(), records_file = (dir / "records.jsonl").string(),
+                    report_file = (dir / "report.md").string();
+  nlohmann::json stored;
+  try {
+    stored = nlohmann::json::parse(engine::read_text_file(config_file));
+  } catch (const nlohmann::json::exception& e) {
+    throw engine::InputError(config_file, "", std::string("expected the sweep's config (") + e.what() + ")");
+  }
+  if (stored != config.raw) throw engine::InputError(config_file, "", "the folder's config differs from the one given");
+  std::vector<Record> records;
+  {
+    std::istringstream in(engine::read_text_file(records_file));
+    std::string line;
+    for (std::size_t n = 1; std::getline(in, line); ++n) {
+      nlohmann::json j;
+      try {
+        j = nlohmann::json::parse(line);
+      } catch (const nlohmann::json::exception& e) {
+        throw engine::InputError(records_file, "", std::string("expected a JSON record (") + e.what() + ")", n);
+      }
+      records.push_back(record_from_json(j, records_file, n));
+    }
+  }
+  // Exactly the config's cells, in the order run_sweep writes them.
+  std::size_t i = 0;
+  for (const auto& p : config.problems)
+    for (int rep = 0; rep < config.repetitions; ++rep)
+      for (int K : config.K)
+        for (int Q : config.Q)
+          for (int M : config.M) {
+            if (i >= records.size())
+              throw engine::InputError(records_file, "", std::to_string(records.size()) +
+                                                             " records, the config has more cells (the sweep is not finished)");
+            const Record& r = records[i++];
+            if (r.problem != p.name || r.repetition != rep || r.K != K || r.Q != Q || r.M != M)
+              throw engine::InputError(records_file, "",
+                                       "expected the cell " + p.name + " repetition " + std::to_string(rep) + " K " +
+                                           std::to_string(K) + " Q " + std::to_string(Q) + " M " + std::to_string(M),
+                                       i);
+          }
+  if (i != records.size())
+    throw engine::InputError(records_file, "", std::to_string(records.size()) + " records for " + std::to_string(i) +
+                                                   " cells of the config");
+  // The wall time of the run that computed the records, from its report.
+  const std::string old_report = engine::read_text_file(report_file);
+  const std::string mark = "Wall time ";
+  const auto w = old_report.rfind(mark);
+  double seconds = 0.0;
+  unsigned threads = 0;
+  if (w == std::string::npos ||
+      std::sscanf(old_report.c_str() + w + mark.size(), "%lf s on %u thread", &seconds, &threads) != 2)
+    throw engine::InputError(report_file, "", "expected its line 'Wall time X s on N thread(s).'");
+  std::map<CellKey, std::vector<const Record*>> cells;
+  for (const auto& r : records) cells[{r.problem, r.Q, r.K, r.M}].push_back(&r);
+  write_summary(dir, cells);
+  const auto [estimators_md, estimators_csv] = estimator_tables(records);
+  engine::write_file_atomically(dir / "estimators.csv", estimators_csv);
+  engine::write_file_atomically(dir / "claims.md", claims_text(config, cells));
+  engine::write_file_atomically(dir / "report.md", report_text(config, cells, estimators_md, seconds, threads));
+}
 
 void run_sweep(const SweepConfig& config, engine::ThreadPool& pool, std::ostream& progress) {
   namespace fs = std::filesystem;

@@ -53,9 +53,12 @@ struct SweepConfig {
 // Relative problem paths are taken from the current folder.
 SweepConfig load_sweep_config(const std::string& file);
 
-// One-sided 5% critical value of Student's t with `df` degrees of freedom (table; 1.645 beyond 30).
-double t_critical_95(int df);
-
 void run_sweep(const SweepConfig& config, engine::ThreadPool& pool, std::ostream& progress);
+
+// Rewrites summary.csv/json, estimators.csv, claims.md and report.md of a finished sweep from its
+// records.jsonl, running no cell: config.json in the folder must be `config`, the records must be
+// exactly the config's cells, and report.md's wall-time line is kept. Throws engine::InputError
+// naming the file (and line) otherwise.
+void rewrite_reports(const SweepConfig& config);
 
 }  // namespace experiments::dpomdp

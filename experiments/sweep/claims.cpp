@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <iomanip>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -37,10 +38,20 @@ std::map<int, double> by_repetition(const Records& records, const GroupKey& g, G
   return out;
 }
 
-Statistic stat_of(const std::map<int, double>& v) {
+std::vector<double> values_of(const std::map<int, double>& v) {
   std::vector<double> x;
   for (const auto& [rep, value] : v) x.push_back(value);
-  return summarize(x);
+  return x;
+}
+
+Statistic stat_of(const std::map<int, double>& v) { return summarize(values_of(v)); }
+
+// The differences b - a over the repetitions both have.
+std::vector<double> paired_differences(const std::map<int, double>& a, const std::map<int, double>& b) {
+  std::vector<double> d;
+  for (const auto& [rep, vb] : b)
+    if (auto it = a.find(rep); it != a.end()) d.push_back(vb - it->second);
+  return d;
 }
 
 enum class Outcome { better, worse, no_difference, inconclusive };
@@ -69,40 +80,81 @@ struct Judge {
   }
 };
 
-// A comparison b against a over the same repetitions (paired) or as independent samples.
+// A comparison b against a over the same repetitions (paired) or as independent samples, with
+// its t and the one-sided p of "b is greater" (statistics.hpp).
 struct Comparison {
   Statistic a, b, diff;  // diff: paired differences b - a (paired), else empty
-  double mean_diff = 0.0, t = 0.0, threshold = 0.0;
+  double mean_diff = 0.0, t = 0.0, p = std::numeric_limits<double>::quiet_NaN(), threshold = 0.0;
   Outcome outcome = Outcome::inconclusive;
   std::string text() const {
     return stat_text(a) + " -> " + stat_text(b) + ": difference " + fmt(mean_diff) + ", t=" + fmt(t, 3) +
-           ", threshold " + fmt(threshold, 3) + ", " + outcome_name(outcome);
+           ", p=" + fmt(p, 3) + ", threshold " + fmt(threshold, 3) + ", " + outcome_name(outcome);
   }
 };
 
+// Paired t of b - a over the repetitions both have; t is computed on rescaled differences, so
+// differences whose squares underflow give their true t, not inf.
 Comparison paired(const std::map<int, double>& a, const std::map<int, double>& b, const Judge& judge) {
   Comparison c;
   c.a = stat_of(a);
   c.b = stat_of(b);
-  std::vector<double> d;
-  for (const auto& [rep, vb] : b)
-    if (auto it = a.find(rep); it != a.end()) d.push_back(vb - it->second);
+  const std::vector<double> d = paired_differences(a, b);
   c.diff = summarize(d);
   c.mean_diff = c.diff.mean;
-  c.t = c.diff.n < 2 ? 0.0 : c.diff.se > 0.0 ? c.diff.mean / c.diff.se : c.diff.mean > 0 ? INFINITY : c.diff.mean < 0 ? -INFINITY : 0.0;
+  const TTest t = paired_t(d);
+  c.t = t.t;
+  c.p = t.p;
   c.threshold = judge.threshold(c.a.sd, c.b.sd);
   c.outcome = c.diff.n < 2 ? Outcome::inconclusive : judge(c.mean_diff, c.t, c.threshold);
   return c;
 }
 
-Comparison independent(const Statistic& a, const Statistic& b, const Judge& judge) {
+// Welch's t of mean(b) - mean(a): from the samples when they are at hand (rescaled), else from
+// the summaries (a reference policy's row).
+Comparison independent(const Statistic& a, const Statistic& b, const Judge& judge,
+                       const std::vector<double>* va = nullptr, const std::vector<double>* vb = nullptr) {
   Comparison c;
   c.a = a;
   c.b = b;
   c.mean_diff = b.mean - a.mean;
-  c.t = welch_t(a, b);
+  const TTest t = va && vb ? welch_t(*va, *vb) : welch_t(a, b);
+  c.t = t.t;
+  c.p = t.p;
   c.threshold = judge.threshold(a.sd, b.sd);
   c.outcome = a.n < 2 || b.n < 2 ? Outcome::inconclusive : judge(c.mean_diff, c.t, c.threshold);
+  return c;
+}
+
+Comparison independent(const std::map<int, double>& a, const std::map<int, double>& b, const Judge& judge) {
+  const std::vector<double> va = values_of(a), vb = values_of(b);
+  return independent(summarize(va), summarize(vb), judge, &va, &vb);
+}
+
+// "b has the lower variance": the F test of var(a) > var(b) (one-sided, at ClaimRule::alpha),
+// with the gap in standard deviations against the effect threshold; Levene's test (Brown-
+// Forsythe, two-sided) is reported beside it.
+struct VarianceComparison {
+  Statistic a, b;
+  VarianceTest f, levene;
+  double threshold = 0.0;
+  bool lower = false, no_difference = false;
+  std::string text() const {
+    return "sd " + fmt(a.sd, 3) + " -> " + fmt(b.sd, 3) + " (n=" + std::to_string(a.n) + ", " + std::to_string(b.n) +
+           "): F=" + fmt(f.statistic, 3) + ", p=" + fmt(f.p, 3) + "; Levene W=" + fmt(levene.statistic, 3) +
+           ", p=" + fmt(levene.p, 3) + "; threshold " + fmt(threshold, 3);
+  }
+};
+
+VarianceComparison variance_lower(const std::map<int, double>& a, const std::map<int, double>& b, const Judge& judge) {
+  VarianceComparison c;
+  const std::vector<double> va = values_of(a), vb = values_of(b);
+  c.a = summarize(va);
+  c.b = summarize(vb);
+  c.f = f_test_greater(va, vb);
+  c.levene = levene_test({va, vb});
+  c.threshold = judge.threshold(c.a.sd, c.b.sd);
+  c.no_difference = std::abs(c.a.sd - c.b.sd) < c.threshold;
+  c.lower = c.a.sd - c.b.sd >= c.threshold && c.f.p < judge.rule.alpha;
   return c;
 }
 
@@ -138,29 +190,63 @@ std::string where(double rho, int K, int M, int Q) {
   return "rho=" + fmt(rho) + " K=" + std::to_string(K) + " M=" + std::to_string(M) + " Q=" + std::to_string(Q);
 }
 
-Verdict verdict_of(const ClaimResult& c) {
-  if (c.tested == 0) return Verdict::not_tested;
-  if (c.held == c.tested) return Verdict::held;
-  if (c.no_difference == c.tested) return Verdict::no_difference;
-  if (c.held == 0) return Verdict::not_held;
+ClaimResult make_claim(std::string id, std::string statement, const std::string& metric, std::string rule) {
+  ClaimResult c;
+  c.id = std::move(id);
+  c.statement = std::move(statement);
+  c.metric = metric;
+  c.rule = std::move(rule);
+  return c;
+}
+
+Verdict verdict_of(int tested, int held, int no_difference) {
+  if (tested == 0) return Verdict::not_tested;
+  if (held == tested) return Verdict::held;
+  if (no_difference == tested) return Verdict::no_difference;
+  if (held == 0) return Verdict::not_held;
   return Verdict::partly;
 }
 
-void count(ClaimResult& c, bool held, bool no_difference, const std::string& line) {
+// One comparison of claim c: whether it held by the raw rule, whether it is "no difference",
+// its line, and its one-sided p (for Holm; see claims.hpp).
+void count(ClaimResult& c, bool held, bool no_difference, const std::string& line, double p) {
   ++c.tested;
   c.held += held;
   c.no_difference += no_difference && !held;
+  ClaimComparison k;
+  k.detail = c.details.size();
+  k.p = p;
+  k.held = held;
+  k.no_difference = no_difference && !held;
+  c.comparisons.push_back(k);
   c.details.push_back(line + (held ? " [held]" : no_difference ? " [no difference]" : " [not held]"));
 }
 
 void count(ClaimResult& c, const Comparison& cmp, const std::string& label) {
-  count(c, cmp.outcome == Outcome::better, cmp.outcome == Outcome::no_difference, label + ": " + cmp.text());
+  count(c, cmp.outcome == Outcome::better, cmp.outcome == Outcome::no_difference, label + ": " + cmp.text(), cmp.p);
+}
+
+// The Holm-adjusted verdicts over the claim's comparisons.
+void adjust(ClaimResult& c, double alpha) {
+  std::vector<double> p;
+  for (const auto& k : c.comparisons) p.push_back(k.p);
+  const std::vector<double> adjusted = holm_adjust(p);
+  c.held_holm = 0;
+  for (std::size_t i = 0; i < c.comparisons.size(); ++i) {
+    ClaimComparison& k = c.comparisons[i];
+    k.p_holm = adjusted[i];
+    k.held_holm = k.held && k.p_holm < alpha;
+    c.held_holm += k.held_holm;
+    c.details[k.detail] += " (Holm p=" + fmt(k.p_holm, 3) + (k.held ? (k.held_holm ? ": held" : ": not held") : "") + ")";
+  }
+  c.verdict = verdict_of(c.tested, c.held, c.no_difference);
+  c.verdict_holm = verdict_of(c.tested, c.held_holm, c.no_difference);
 }
 
 // C1: the value rises with K (largest K against smallest), per learner series.
 ClaimResult claim_c1(const Context& x) {
-  ClaimResult c{"C1", "the value rises with K, for PoEM and for iSEM", x.metric,
-                "per series (learner, rho, M, Q): the largest K against the smallest, Welch t", {}, 0, 0, 0, {}};
+  ClaimResult c = make_claim("C1", "the value rises with K, for PoEM and for iSEM", x.metric,
+                             "per series (learner, rho, M, Q): the largest K against the smallest, Welch t");
   if (x.Ks.size() < 2) return c;
   const int lo = *x.Ks.begin(), hi = *x.Ks.rbegin();
   for (Algorithm a : x.algorithms) {
@@ -168,9 +254,9 @@ ClaimResult claim_c1(const Context& x) {
     for (double rho : x.rhos)
       for (int Q : x.Qs)
         for (int M : (a == Algorithm::poem ? std::set<int>{1} : x.Ms)) {
-          const Statistic s_lo = stat_of(x.values({a, rho, lo, M, Q})), s_hi = stat_of(x.values({a, rho, hi, M, Q}));
-          if (s_lo.n == 0 || s_hi.n == 0) continue;
-          count(c, independent(s_lo, s_hi, x.judge),
+          const auto v_lo = x.values({a, rho, lo, M, Q}), v_hi = x.values({a, rho, hi, M, Q});
+          if (v_lo.empty() || v_hi.empty()) continue;
+          count(c, independent(v_lo, v_hi, x.judge),
                 std::string(algorithm_name(a)) + " rho=" + fmt(rho) + " M=" + std::to_string(M) + " Q=" +
                     std::to_string(Q) + " K " + std::to_string(lo) + " -> " + std::to_string(hi));
         }
@@ -180,9 +266,9 @@ ClaimResult claim_c1(const Context& x) {
 
 // C2: iSEM beats PoEM at the same K (paired: same datasets and first sample).
 ClaimResult claim_c2(const Context& x) {
-  ClaimResult c{"C2", "at the same K, iSEM is better than PoEM", x.metric,
-                "per iSEM variant and cell (rho, K, Q, M > 1): paired difference iSEM - PoEM over repetitions", {},
-                0, 0, 0, {}};
+  ClaimResult c = make_claim("C2", "at the same K, iSEM is better than PoEM", x.metric,
+                             "per iSEM variant and cell (rho, K, Q, M > 1): paired difference iSEM - PoEM over "
+                             "repetitions");
   if (!x.has(Algorithm::poem)) return c;
   for_each_isem_cell(x, [&](Algorithm v, double rho, int K, int Q, int M) {
     const auto cmp = paired(x.values({Algorithm::poem, rho, K, 1, Q}), x.values({v, rho, K, M, Q}), x.judge);
@@ -193,83 +279,97 @@ ClaimResult claim_c2(const Context& x) {
 
 // C3: as M grows, iSEM's mean rises and its spread shrinks.
 ClaimResult claim_c3(const Context& x) {
-  ClaimResult c{"C3", "as M grows, iSEM's mean rises and its spread shrinks", x.metric,
-                "per iSEM variant and (rho, K, Q): the largest M against the smallest, the mean rises (Welch t) and "
-                "the standard deviation is smaller",
-                {}, 0, 0, 0, {}};
+  ClaimResult c = make_claim("C3", "as M grows, iSEM's mean rises and its spread shrinks", x.metric,
+                             "per iSEM variant and (rho, K, Q): the largest M against the smallest, the mean rises "
+                             "(Welch t) and the variance is lower (F test, one-sided, and the sd gap at least the "
+                             "threshold); p = the larger of the two");
   if (x.Ms.size() < 2) return c;
   const int lo = *x.Ms.begin(), hi = *x.Ms.rbegin();
   for (Algorithm v : x.isem_variants)
     for (double rho : x.rhos)
       for (int K : x.Ks)
         for (int Q : x.Qs) {
-          const Statistic s_lo = stat_of(x.values({v, rho, K, lo, Q})), s_hi = stat_of(x.values({v, rho, K, hi, Q}));
-          if (s_lo.n == 0 || s_hi.n == 0) continue;
-          const Comparison cmp = independent(s_lo, s_hi, x.judge);
-          const bool shrinks = s_hi.sd < s_lo.sd;
-          count(c, cmp.outcome == Outcome::better && shrinks, cmp.outcome == Outcome::no_difference,
+          const auto v_lo = x.values({v, rho, K, lo, Q}), v_hi = x.values({v, rho, K, hi, Q});
+          if (v_lo.empty() || v_hi.empty()) continue;
+          const Comparison cmp = independent(v_lo, v_hi, x.judge);
+          const VarianceComparison var = variance_lower(v_lo, v_hi, x.judge);
+          count(c, cmp.outcome == Outcome::better && var.lower, cmp.outcome == Outcome::no_difference,
                 std::string(algorithm_name(v)) + " rho=" + fmt(rho) + " K=" + std::to_string(K) + " Q=" +
                     std::to_string(Q) + " M " + std::to_string(lo) + " -> " + std::to_string(hi) + ": " + cmp.text() +
-                    (shrinks ? ", spread shrinks" : ", spread does not shrink"));
+                    "; " + var.text() + (var.lower ? ", spread shrinks" : ", spread does not shrink"),
+                std::max(cmp.p, var.f.p));
         }
   return c;
 }
 
-// C4: iSEM beats PoEM at every |Q|, and the gap narrows as |Q| grows.
+// C4: iSEM beats PoEM at every |Q|, and the gap narrows as |Q| grows: the narrowing is the
+// paired difference, over repetitions, of the gap at the smallest Q minus the gap at the largest.
 ClaimResult claim_c4(const Context& x) {
-  ClaimResult c{"C4", "at each |Q_n| iSEM is better than PoEM, and the gap narrows as |Q_n| grows", x.metric,
-                "per iSEM variant and (rho, K, M > 1): iSEM - PoEM better (paired) at every Q, and the mean gap at "
-                "the largest Q below that at the smallest",
-                {}, 0, 0, 0, {}};
+  ClaimResult c = make_claim("C4", "at each |Q_n| iSEM is better than PoEM, and the gap narrows as |Q_n| grows",
+                             x.metric,
+                             "per iSEM variant and (rho, K, M > 1): iSEM - PoEM better (paired) at every Q, and the "
+                             "gap narrows: gap(smallest Q) - gap(largest Q), paired over repetitions, better; p = the "
+                             "largest of these tests' p");
   if (!x.has(Algorithm::poem) || x.Qs.size() < 2) return c;
   for (Algorithm v : x.isem_variants)
     for (double rho : x.rhos)
       for (int K : x.Ks)
         for (int M : x.isem_Ms) {
           bool all_better = true, all_same = true;
-          std::vector<double> gaps;
+          double p = 0.0;
+          std::vector<std::map<int, double>> gaps;  // per Q, by repetition
           for (int Q : x.Qs) {
-            const auto cmp = paired(x.values({Algorithm::poem, rho, K, 1, Q}), x.values({v, rho, K, M, Q}), x.judge);
+            const auto po = x.values({Algorithm::poem, rho, K, 1, Q}), is = x.values({v, rho, K, M, Q});
+            const auto cmp = paired(po, is, x.judge);
             if (cmp.diff.n == 0) continue;
             all_better = all_better && cmp.outcome == Outcome::better;
             all_same = all_same && cmp.outcome == Outcome::no_difference;
-            gaps.push_back(cmp.mean_diff);
+            p = std::max(p, cmp.p);
+            std::map<int, double> g;
+            for (const auto& [rep, vi] : is)
+              if (auto it = po.find(rep); it != po.end()) g[rep] = vi - it->second;
+            gaps.push_back(std::move(g));
             c.details.push_back(std::string(algorithm_name(v)) + " " + where(rho, K, M, Q) + ": " + cmp.text());
           }
           if (gaps.size() != x.Qs.size()) continue;
-          const bool narrows = gaps.back() < gaps.front();
+          // paired(a, b) tests b - a: here gap(lo) - gap(hi), "the gap at the largest Q is smaller".
+          const Comparison narrowing = paired(gaps.back(), gaps.front(), x.judge);
+          const bool narrows = narrowing.outcome == Outcome::better;
+          p = std::max(p, narrowing.p);
           count(c, all_better && narrows, all_same,
                 std::string(algorithm_name(v)) + " rho=" + fmt(rho) + " K=" + std::to_string(K) + " M=" +
-                    std::to_string(M) + ": gap " + fmt(gaps.front()) + " at Q=" + std::to_string(*x.Qs.begin()) +
-                    ", " + fmt(gaps.back()) + " at Q=" + std::to_string(*x.Qs.rbegin()) +
-                    (narrows ? " (narrows)" : " (does not narrow)"));
+                    std::to_string(M) + ": gap " + fmt(narrowing.b.mean) + " at Q=" + std::to_string(*x.Qs.begin()) +
+                    ", " + fmt(narrowing.a.mean) + " at Q=" + std::to_string(*x.Qs.rbegin()) + "; narrowing " +
+                    fmt(narrowing.mean_diff) + ", paired t=" + fmt(narrowing.t, 3) + ", p=" + fmt(narrowing.p, 3) +
+                    ", threshold " + fmt(narrowing.threshold, 3) + (narrows ? " (narrows)" : " (does not narrow)"),
+                p);
         }
   return c;
 }
 
-// C5: iSEM's variance is lower than PoEM's (a point comparison of standard deviations).
+// C5: iSEM's variance is lower than PoEM's: the F test of var(PoEM) > var(iSEM).
 ClaimResult claim_c5(const Context& x) {
-  ClaimResult c{"C5", "iSEM's variance is lower than PoEM's", x.metric,
-                "per iSEM variant and cell (rho, K, Q, M > 1): iSEM's standard deviation over repetitions is below "
-                "PoEM's by at least the threshold (both below it: no difference)",
-                {}, 0, 0, 0, {}};
+  ClaimResult c = make_claim("C5", "iSEM's variance is lower than PoEM's", x.metric,
+                             "per iSEM variant and cell (rho, K, Q, M > 1): F test of var(PoEM) > var(iSEM) over "
+                             "repetitions, one-sided at alpha, and iSEM's standard deviation below PoEM's by at least "
+                             "the threshold (both within it: no difference); Levene's test (Brown-Forsythe) beside it");
   if (!x.has(Algorithm::poem)) return c;
   for_each_isem_cell(x, [&](Algorithm v, double rho, int K, int Q, int M) {
-    const Statistic is = stat_of(x.values({v, rho, K, M, Q})), po = stat_of(x.values({Algorithm::poem, rho, K, 1, Q}));
-    if (is.n < 2 || po.n < 2) return;
-    const double thr = x.judge.threshold(is.sd, po.sd);
-    count(c, po.sd - is.sd >= thr, std::abs(po.sd - is.sd) < thr,
-          std::string(algorithm_name(v)) + " " + where(rho, K, M, Q) + ": sd iSEM " + fmt(is.sd, 3) + " vs PoEM " +
-              fmt(po.sd, 3) + ", threshold " + fmt(thr, 3));
+    const auto is = x.values({v, rho, K, M, Q}), po = x.values({Algorithm::poem, rho, K, 1, Q});
+    if (is.size() < 2 || po.size() < 2) return;
+    const VarianceComparison var = variance_lower(po, is, x.judge);
+    count(c, var.lower, var.no_difference,
+          std::string(algorithm_name(v)) + " " + where(rho, K, M, Q) + ": PoEM -> iSEM " + var.text(), var.f.p);
   });
   return c;
 }
 
 // Every learner against the frequency baseline learned from the same D_train (paired).
 ClaimResult claim_frequency(const Context& x) {
-  ClaimResult c{"frequency", "a learned controller beats the frequency baseline (most frequent macro-action per "
-                "observation in D_train)",
-                x.metric, "per learner group: paired difference learner - frequency over repetitions", {}, 0, 0, 0, {}};
+  ClaimResult c = make_claim("frequency",
+                             "a learned controller beats the frequency baseline (most frequent macro-action per "
+                             "observation in D_train)",
+                             x.metric, "per learner group: paired difference learner - frequency over repetitions");
   if (!x.has(Algorithm::frequency)) return c;
   std::set<GroupKey> groups;
   for (const auto& [key, r] : x.records)
@@ -285,9 +385,10 @@ ClaimResult claim_frequency(const Context& x) {
 // Every learner against the hand-coded expert; only on the on-policy value (the expert has no
 // off-policy estimate: it is not in the data's support).
 ClaimResult claim_expert(const Context& x) {
-  ClaimResult c{"expert", "a learned controller improves on the hand-coded expert (PoEM's paper)", x.metric,
-                "per group: Welch t of the learner's mean over repetitions against the expert's on-policy mean", {},
-                0, 0, 0, {}};
+  ClaimResult c = make_claim("expert", "a learned controller improves on the hand-coded expert (PoEM's paper)",
+                             x.metric,
+                             "per group: Welch t of the learner's mean over repetitions against the expert's "
+                             "on-policy mean");
   if (!x.expert || x.metric != "onpolicy_value") return c;
   std::set<GroupKey> groups;
   for (const auto& [key, r] : x.records) groups.insert(group_of(key));
@@ -334,13 +435,6 @@ const char* verdict_name(Verdict v) {
   return "?";
 }
 
-double welch_t(const Statistic& a, const Statistic& b) {
-  const double se2 = a.se * a.se + b.se * b.se;
-  const double diff = b.mean - a.mean;
-  if (se2 == 0.0) return diff > 0 ? INFINITY : diff < 0 ? -INFINITY : 0.0;
-  return diff / std::sqrt(se2);
-}
-
 std::vector<ClaimResult> evaluate_claims(const Records& records, const std::vector<ReferenceRow>& references,
                                          const std::string& metric, const ClaimRule& rule) {
   const Context x = make_context(records, references, metric, rule);
@@ -349,8 +443,10 @@ std::vector<ClaimResult> evaluate_claims(const Records& records, const std::vect
     ClaimResult c = claim(x);
     c.rule += " (comparison: better when difference >= " + fmt(rule.effect_fraction, 2) +
               " x max(|expert value|, pooled sd) and t >= " + fmt(rule.t_threshold, 2) +
-              "; no difference when below that threshold)";
-    c.verdict = verdict_of(c);
+              "; no difference when below that threshold; Holm: a better comparison stays better when its "
+              "Holm-adjusted one-sided p over this claim's " + std::to_string(c.tested) + " comparisons is below " +
+              fmt(rule.alpha, 2) + ")";
+    adjust(c, rule.alpha);
     out.push_back(std::move(c));
   }
   return out;
@@ -398,6 +494,24 @@ std::string head_to_head_markdown(const Records& records, const std::vector<Refe
   return out.str();
 }
 
+namespace {
+
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json comparisons_json(const ClaimResult& c) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& k : c.comparisons)
+    out.push_back({{"detail", k.detail},
+                   {"p", number_or_null(k.p)},
+                   {"p_holm", number_or_null(k.p_holm)},
+                   {"held", k.held},
+                   {"held_holm", k.held_holm},
+                   {"no_difference", k.no_difference}});
+  return out;
+}
+
+}  // namespace
+
 nlohmann::json claims_json(const std::vector<ClaimResult>& claims) {
   nlohmann::json out = nlohmann::json::array();
   for (const auto& c : claims)
@@ -409,6 +523,9 @@ nlohmann::json claims_json(const std::vector<ClaimResult>& claims) {
                    {"tested", c.tested},
                    {"held", c.held},
                    {"no_difference", c.no_difference},
+                   {"verdict_holm", verdict_name(c.verdict_holm)},
+                   {"held_holm", c.held_holm},
+                   {"comparisons", comparisons_json(c)},
                    {"details", c.details}});
   return out;
 }
@@ -441,7 +558,7 @@ std::string claims_markdown(const std::vector<ClaimResult>& claims) {
       const ClaimResult& c = *it->second;
       out << " " << verdict_name(c.verdict) << " (" << c.held << "/" << c.tested;
       if (c.no_difference) out << ", " << c.no_difference << " no difference";
-      out << ") |";
+      out << "; Holm: " << verdict_name(c.verdict_holm) << " " << c.held_holm << "/" << c.tested << ") |";
     }
     out << "\n";
   }

@@ -7,8 +7,17 @@
 //   below the threshold, and `inconclusive` otherwise. The threshold is
 //   fraction x max(|expert's on-policy value|, pooled standard deviation of the two samples).
 // A claim holds when every comparison it makes is better, shows "no difference" when every one
-// is, did not hold when none is better, and held partly otherwise. Adding a claim is one
-// function in claims.cpp and one line in evaluate_claims.
+// is, did not hold when none is better, and held partly otherwise.
+//
+// Every comparison is a test with a one-sided p-value (experiments/statistics.hpp): a paired t
+// over repetitions, a Welch t, or an F test of variances; a comparison that needs several tests
+// at once (C3, C4) takes the largest of their p (intersection-union). A sweep makes many
+// comparisons, so beside the raw verdict each claim has a Holm-adjusted one: a comparison that
+// is better by the raw rule stays better only when its Holm-adjusted p over the claim's
+// comparisons is below ClaimRule::alpha.
+//
+// Adding a claim is one function in claims.cpp (make its comparisons with `paired`,
+// `independent` or `variance_lower`, and `count` each one) and one line in evaluate_claims.
 #include <map>
 #include <string>
 #include <vector>
@@ -27,6 +36,15 @@ const char* verdict_name(Verdict v);
 struct ClaimRule {
   double t_threshold = 2.0;       // one-sided, about p < 0.05 at n >= 5 repetitions
   double effect_fraction = 0.05;  // of max(|expert value|, pooled sd)
+  double alpha = 0.05;            // the F tests' level, and the family-wise level of the Holm verdicts
+};
+
+// One comparison of a claim: its line in `details`, its p-value (NaN: not testable) and the
+// verdicts before and after Holm's adjustment.
+struct ClaimComparison {
+  std::size_t detail = 0;
+  double p = 0.0, p_holm = 0.0;
+  bool held = false, no_difference = false, held_holm = false;
 };
 
 struct ClaimResult {
@@ -37,10 +55,11 @@ struct ClaimResult {
   Verdict verdict = Verdict::not_tested;
   int tested = 0, held = 0, no_difference = 0;
   std::vector<std::string> details;  // one line per comparison, with the numbers
+  // Holm-adjusted (see above): how many comparisons stay better, and the verdict from them.
+  Verdict verdict_holm = Verdict::not_tested;
+  int held_holm = 0;
+  std::vector<ClaimComparison> comparisons;
 };
-
-// Welch's t of mean(b) - mean(a).
-double welch_t(const Statistic& a, const Statistic& b);
 
 // Every claim on `metric` ("test_value", "test_wpdis", "onpolicy_value", ...).
 std::vector<ClaimResult> evaluate_claims(const std::map<CellKey, CellRecord>& records,

@@ -225,3 +225,142 @@ TEST_CASE("the sweep's estimator audit: overall and within-group rank correlatio
   CHECK(audit_json(audit).at("within_groups").at("flip").at("groups") == 2);
   CHECK(audit_csv(audit).find("good,all,,,,,,10,0,") != std::string::npos);
 }
+
+namespace {
+
+const ClaimResult& claim(const std::vector<ClaimResult>& cs, const std::string& id) {
+  for (const auto& c : cs)
+    if (c.id == id) return c;
+  FAIL("no claim " << id);
+  return cs.front();
+}
+
+// 10 repetitions with paired t exactly t_want: 5 differences mu + e, 5 mu - e give mean mu, sd
+// e sqrt(10/9), se e / 3, so t = 3 mu / e.
+double with_t(int rep, double mu, double t_want) { return mu + (rep % 2 ? 1 : -1) * 3.0 * mu / t_want; }
+
+}  // namespace
+
+TEST_CASE("claims C4: the narrowing of the gap is a paired t of the gap difference", "[claims]") {
+  // iSEM beats PoEM clearly at Q = 1 and Q = 10 (paired, tiny noise); the gap is 1.0 at Q = 1 and
+  // `gap10` at Q = 10, with independent noise of sd 0.1 in each gap.
+  auto records_for = [](double gap10) {
+    std::map<CellKey, CellRecord> records;
+    engine::RandomStream rng(3, {});
+    for (int rep = 0; rep < 10; ++rep)
+      for (int Q : {1, 10}) {
+        const double poem = 1.0 + 0.01 * rep;
+        const double gap = (Q == 1 ? 1.0 : gap10) + rng.normal(0.0, 0.1);
+        auto p = make_record(Algorithm::poem, 0.85, 500, 1, Q, rep, poem);
+        auto i = make_record(Algorithm::isem, 0.85, 500, 8, Q, rep, poem + gap);
+        records[p.key] = p;
+        records[i.key] = i;
+      }
+    return records;
+  };
+  ReferenceRow expert{"expert", 1.0, {1.0, 0.05, 0.002, 1000}, {}, {}};
+  // A gap of 0.5 at Q = 10: the narrowing (about 0.5, se about 0.045) is far beyond t = 2.
+  const ClaimResult narrows = claim(evaluate_claims(records_for(0.5), {expert}, "test_value"), "C4");
+  CHECK(narrows.tested == 1);
+  CHECK(narrows.verdict == Verdict::held);
+  CHECK(narrows.verdict_holm == Verdict::held);
+  CHECK(narrows.details.back().find("(narrows)") != std::string::npos);
+  // A gap of 0.98: the mean gap at Q = 10 is below that at Q = 1 (the old point rule said
+  // "narrows"), but the narrowing of 0.02 is within the noise and the threshold: not held.
+  const auto recs = records_for(0.98);
+  const ClaimResult flat = claim(evaluate_claims(recs, {expert}, "test_value"), "C4");
+  CHECK(flat.tested == 1);
+  CHECK(flat.verdict == Verdict::not_held);
+  CHECK(flat.details.back().find("(does not narrow)") != std::string::npos);
+  // The case is what it says: the point gaps are ordered as the old rule wanted.
+  double g1 = 0, g10 = 0;
+  for (int rep = 0; rep < 10; ++rep) {
+    g1 += recs.at({Algorithm::isem, 0.85, 500, 8, 1, rep}).metrics.test_value - recs.at({Algorithm::poem, 0.85, 500, 1, 1, rep}).metrics.test_value;
+    g10 += recs.at({Algorithm::isem, 0.85, 500, 8, 10, rep}).metrics.test_value - recs.at({Algorithm::poem, 0.85, 500, 1, 10, rep}).metrics.test_value;
+  }
+  INFO("mean gaps " << g1 / 10 << " and " << g10 / 10);
+  CHECK(std::abs(g10 - g1) / 10 < 0.1);
+}
+
+TEST_CASE("claims C5: lower variance is an F test", "[claims]") {
+  ReferenceRow expert{"expert", 1.0, {1.0, 0.05, 0.002, 1000}, {}, {}};
+  // Three repetitions: sd 1 against sd 0.5, far beyond the threshold, but F = 4 on (2, 2) degrees
+  // of freedom has p = 1 / (1 + 4) = 0.2: not held (the old point rule said held).
+  std::map<CellKey, CellRecord> few;
+  const double poem3[] = {0, 1, 2}, isem3[] = {0, 0.5, 1};
+  for (int rep = 0; rep < 3; ++rep) {
+    auto p = make_record(Algorithm::poem, 0.85, 500, 1, 3, rep, poem3[rep]);
+    auto i = make_record(Algorithm::isem, 0.85, 500, 8, 3, rep, isem3[rep]);
+    few[p.key] = p;
+    few[i.key] = i;
+  }
+  const ClaimResult c = claim(evaluate_claims(few, {expert}, "test_value"), "C5");
+  REQUIRE(c.comparisons.size() == 1);
+  CHECK(c.comparisons[0].p == Approx(0.2).epsilon(1e-12));
+  CHECK(c.verdict == Verdict::not_held);
+  // Ten repetitions of the same spreads (sd ratio 2, F = 4 on (9, 9)): p about 0.024, held.
+  std::map<CellKey, CellRecord> many;
+  for (int rep = 0; rep < 10; ++rep) {
+    const double z = rep % 2 ? 1.0 : -1.0;
+    auto p = make_record(Algorithm::poem, 0.85, 500, 1, 3, rep, 1.0 + z);
+    auto i = make_record(Algorithm::isem, 0.85, 500, 8, 3, rep, 1.0 + 0.5 * z);
+    many[p.key] = p;
+    many[i.key] = i;
+  }
+  const ClaimResult m = claim(evaluate_claims(many, {expert}, "test_value"), "C5");
+  REQUIRE(m.comparisons.size() == 1);
+  CHECK(m.comparisons[0].p == Approx(f_test_greater({-1, 1, -1, 1, -1, 1, -1, 1, -1, 1},
+                                                    {-.5, .5, -.5, .5, -.5, .5, -.5, .5, -.5, .5}).p).epsilon(1e-12));
+  CHECK(m.comparisons[0].p < 0.05);
+  CHECK(m.verdict == Verdict::held);
+}
+
+TEST_CASE("claims: Holm-adjusted verdicts beside the raw ones; t of underflowing differences", "[claims]") {
+  // Three learner groups, each paired against the frequency baseline with t = 2.2 exactly over 10
+  // repetitions: raw p = P(T_9 >= 2.2) = 0.0276 each, held by t >= 2; Holm multiplies the
+  // smallest by 3: 0.083 > 0.05, so none stays held. One group alone stays held.
+  auto records_for = [](std::vector<int> Qs) {
+    std::map<CellKey, CellRecord> records;
+    for (int rep = 0; rep < 10; ++rep) {
+      auto f = make_record(Algorithm::frequency, 0.5, 500, 1, 1, rep, 0.0);
+      f.metrics.onpolicy_value = 1.0;
+      records[f.key] = f;
+      for (int Q : Qs) {
+        auto p = make_record(Algorithm::poem, 0.5, 500, 1, Q, rep, 0.0);
+        p.metrics.onpolicy_value = 1.0 + with_t(rep, 0.3, 2.2);
+        records[p.key] = p;
+      }
+    }
+    return records;
+  };
+  const ClaimResult three = claim(evaluate_claims(records_for({1, 2, 3}), {}, "onpolicy_value"), "frequency");
+  REQUIRE(three.tested == 3);
+  CHECK(three.held == 3);
+  CHECK(three.verdict == Verdict::held);
+  CHECK(three.held_holm == 0);
+  CHECK(three.verdict_holm == Verdict::not_held);
+  const double p = t_upper_p(2.2, 9);
+  for (const auto& k : three.comparisons) {
+    CHECK(k.p == Approx(p).epsilon(1e-9));
+    CHECK(k.p_holm == Approx(3 * p).epsilon(1e-9));
+  }
+  const ClaimResult one = claim(evaluate_claims(records_for({2}), {}, "onpolicy_value"), "frequency");
+  CHECK(one.verdict_holm == Verdict::held);
+  CHECK(claims_markdown({three}).find("held (3/3; Holm: did not hold 0/3)") != std::string::npos);
+  const auto j = claims_json({three});
+  CHECK(j[0]["verdict_holm"] == "did not hold");
+  CHECK(j[0]["comparisons"].size() == 3);
+
+  // Differences whose squares underflow: one repetition 1e-200 above, nine equal: t = 1, not inf.
+  std::map<CellKey, CellRecord> tiny;
+  for (int rep = 0; rep < 10; ++rep) {
+    auto po = make_record(Algorithm::poem, 0.85, 50, 1, 3, rep, 0.0);
+    auto is = make_record(Algorithm::isem, 0.85, 50, 4, 3, rep, rep == 0 ? 1e-200 : 0.0);
+    tiny[po.key] = po;
+    tiny[is.key] = is;
+  }
+  const ClaimResult c2 = claim(evaluate_claims(tiny, {}, "test_value"), "C2");
+  REQUIRE(c2.details.size() == 1);
+  CHECK(c2.details[0].find("t=1,") != std::string::npos);
+  CHECK(c2.details[0].find("t=inf") == std::string::npos);
+}
