@@ -31,15 +31,11 @@ constexpr double kLn2 = 0.693147180559945309417232121458176568;
 // 2^k for k <= 0: 0 below the subnormal range.
 double pow2(int k) { return std::ldexp(1.0, k); }
 
-// exp(d), d <= 0, as a mantissa and a binary exponent: frexp of exp(d) where that is a normal
-// double (so mantissa * 2^exponent is exp(d) bit for bit), computed from d below.
+// exp(d), d <= 0, as a mantissa and a binary exponent: the double exp(d) at exponent 0 where
+// that is a normal double (a single scale's factor, bit for bit), else computed from d.
 std::pair<double, int> split_exp(double d) {
-  int e = 0;
-  if (d >= kDirectLog) {
-    const double m = std::frexp(std::exp(d), &e);
-    return {m, e};
-  }
-  e = static_cast<int>(std::floor(d / kLn2));
+  if (d >= kDirectLog) return {std::exp(d), 0};
+  const int e = static_cast<int>(std::floor(d / kLn2));
   return {std::exp(d - e * kLn2), e};
 }
 
@@ -120,9 +116,27 @@ void scale_counts(AgentCounts& c, std::pair<double, int> f) {
   }
 }
 
+// Whether every block of `c` is empty or at exponent 0.
+bool at_zero(const AgentCounts& c) {
+  if (c.first_exponent != kNoExponent && c.first_exponent != 0) return false;
+  for (int e : c.block_exponent)
+    if (e != kNoExponent && e != 0) return false;
+  return true;
+}
+
 // to += f * from, f = m 2^e, block by block at each block's scale.
 void add_scaled(AgentCounts& to, const AgentCounts& from, std::pair<double, int> f) {
   const int Q = static_cast<int>(to.mu.size());
+  if (f.second == 0 && at_zero(from) && at_zero(to)) {  // one scale (well-scaled data): whole matrices
+    to.mu += f.first * from.mu;
+    to.lambda0 += f.first * from.lambda0;
+    to.delta += f.first * from.delta;
+    to.lambda += f.first * from.lambda;
+    if (from.first_exponent == 0) to.first_exponent = 0;
+    for (std::size_t s = 0; s < from.block_exponent.size(); ++s)
+      if (from.block_exponent[s] == 0) to.block_exponent[s] = 0;
+    return;
+  }
   if (from.first_exponent != kNoExponent) {
     const double g = f.first * align(to.first_exponent, from.first_exponent + f.second, [&](double r) {
       to.mu *= r;
@@ -227,7 +241,10 @@ struct BackwardVectors<Eigen::Dynamic> {
 // length, and no logarithm is needed. `delta_t`: the agent's delta with every observation block
 // transposed; `C`: Ctilde_j at the exponents `Ce` (block scales, e_step.hpp: S carries an
 // exponent ES, and each count block is aligned to it); `alpha`: the rows alphahat_j, `stride` apart.
-template <int QN>
+// Exact = false: the caller has checked that every weight is at exponent 0 and at least
+// kRenormalizeBelow, and every block it reaches empty or at exponent 0; then ES stays 0, no
+// factor is ever other than 1, and the pass is the same arithmetic without the exponent logic.
+template <int QN, bool Exact>
 void backward_n(const Controller& c, const double* delta_t, const int* obs, const int* act, const int* slot,
                 const double* alpha, std::size_t stride, const double* C, const int* Ce, std::size_t jstart,
                 AgentCounts& cnt, double* work) {
@@ -247,22 +264,32 @@ void backward_n(const Controller& c, const double* delta_t, const int* obs, cons
   };
   v.setConstant(1.0 / Q);
   for (std::size_t j = jstart;; --j) {
-    add_at(S, ES, C[j], Ce[j]);
-    if (S > 0.0 && S < kRenormalizeBelow) {  // a power of two: nothing computed from S rounds differently
-      int e = 0;
-      S = std::frexp(S, &e);
-      ES += e;
+    if constexpr (Exact) {
+      add_at(S, ES, C[j], Ce[j]);
+      if (S > 0.0 && S < kRenormalizeBelow) {  // a power of two: nothing computed from S rounds differently
+        int e = 0;
+        S = std::frexp(S, &e);
+        ES += e;
+      }
+    } else {
+      S += C[j];
     }
     const ConstVecMap<QN> a(alpha + j * stride, Q);
     // The factor that S's exponent takes in the block that the counts at j go to.
     double f = 0.0;
     if (S > 0.0) {
-      f = j == 0 ? align(cnt.first_exponent, ES,
-                         [&](double r) {
-                           cnt.mu *= r;
-                           cnt.lambda0 *= r;
-                         })
-                 : align(cnt.block_exponent[static_cast<std::size_t>(slot[j])], ES, block_rescale(slot[j]));
+      int& be = j == 0 ? cnt.first_exponent : cnt.block_exponent[static_cast<std::size_t>(slot[j])];
+      if constexpr (Exact) {
+        f = j == 0 ? align(be, ES,
+                           [&](double r) {
+                             cnt.mu *= r;
+                             cnt.lambda0 *= r;
+                           })
+                   : align(be, ES, block_rescale(slot[j]));
+      } else {
+        be = 0;
+        f = 1.0;
+      }
     }
     // lambda counts at j (and mu at j = 0): S alphahat_j .* v_j / (alphahat_j . v_j).
     if (f > 0.0) {
@@ -299,11 +326,11 @@ void backward_n(const Controller& c, const double* delta_t, const int* obs, cons
     if (f > 0.0)
       for (int q = 0; q < Q; ++q) {
         if (ap[q] == 0.0) continue;
-        share.add_to(counts.row(q).transpose(), ap[q] * f, D.row(q).transpose(), w);
+        share.add_to(counts.row(q).transpose(), Exact ? ap[q] * f : ap[q], D.row(q).transpose(), w);
       }
     // C_{j-1} at S's exponent; when it is the heavier, S moves to C's exponent instead.
     double cj = C[j - 1];
-    if (cj > 0.0 && Ce[j - 1] != ES) {
+    if (Exact && cj > 0.0 && Ce[j - 1] != ES) {
       if (Ce[j - 1] < ES) {
         cj *= pow2(Ce[j - 1] - ES);
       } else {
@@ -502,10 +529,26 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
       std::size_t jstart = J;
       while (jstart > 0 && !(C[jstart - 1] > 0.0)) --jstart;
       if (jstart == 0) continue;
+      // The pass without exponents when it would compute the same (backward_n): every weight at
+      // exponent 0 and >= kRenormalizeBelow, every block it reaches empty or at exponent 0.
+      bool plain = true;
+      const int* sl = d.observation_slot.data() + b;
+      const AgentCounts& cn = ch.counts[n];
+      for (std::size_t j = 0; j < jstart && plain; ++j) {
+        plain = C[j] == 0.0 || (Ce[j] == 0 && C[j] >= kRenormalizeBelow);
+        const int be = j == 0 ? cn.first_exponent : cn.block_exponent[static_cast<std::size_t>(sl[j])];
+        plain = plain && (be == 0 || be == kNoExponent);
+      }
       detail::with_nodes(c.nodes(), [&](auto qn) {
-        backward_n<decltype(qn)::value>(c, delta_transposed_[n].data(), d.observation.data() + b, d.action.data() + b,
-                                        d.observation_slot.data() + b, ch.alpha.data() + pos[n] * stride, stride, C,
-                                        Ce, jstart - 1, ch.counts[n], ch.work.data());
+        const auto run = [&](auto exact) {
+          backward_n<decltype(qn)::value, decltype(exact)::value>(
+              c, delta_transposed_[n].data(), d.observation.data() + b, d.action.data() + b, sl,
+              ch.alpha.data() + pos[n] * stride, stride, C, Ce, jstart - 1, ch.counts[n], ch.work.data());
+        };
+        if (plain)
+          run(std::false_type{});
+        else
+          run(std::true_type{});
       });
     }
   }

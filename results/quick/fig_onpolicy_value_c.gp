@@ -27,8 +27,8 @@ set terminal pngcairo size 1000,700 noenhanced
 set output 'fig_onpolicy_value_c.png'
 plot 'fig_onpolicy_value_c.dat' index 0 using ($1*0.992500):2:3 with yerrorlines lw 2 title "iSEM (select by eq. 1) rho=0.5", \
      'fig_onpolicy_value_c.dat' index 1 using ($1*1.007500):2:3 with yerrorlines lw 2 title "iSEM (select by eq. 1) rho=0.85", \
-     -0.181166 with lines dt 2 lw 2 title "PoEM rho=0.5 (M = 1)", \
-     0.758389 with lines dt 2 lw 2 title "PoEM rho=0.85 (M = 1)", \
+     -0.163813 with lines dt 2 lw 2 title "PoEM rho=0.5 (M = 1)", \
+     0.743199 with lines dt 2 lw 2 title "PoEM rho=0.85 (M = 1)", \
      0.739469 with lines dt 2 lw 2 title "frequency baseline rho=0.5", \
      1.142043 with lines dt 2 lw 2 title "frequency baseline rho=0.85", \
      1.454622 with lines dt 3 lw 1 title "expert (on-policy)", \

@@ -139,3 +139,31 @@ TEST_CASE("dpomdp-optimum prints the exhaustive optimum and refuses a search too
   CHECK(macdec("dpomdp-optimum --problem " + kProblems + "dectiger.dpomdp --horizon 0", out, err) != 0);
   CHECK_THAT(read_text(err), Catch::Matchers::Contains("--horizon"));
 }
+
+TEST_CASE("dpomdp-sweep --reports-only redraws the committed reports from their records, byte for byte", "[dpomdp][cli]") {
+  // The committed results/dpomdp, copied: its summary, estimators, claims and report come back
+  // unchanged from records.jsonl alone (no cell is run), and a damaged folder is refused.
+  const auto base = test_support::fresh_temp_dir("dpomdp_reports_only");
+  const fs::path committed = fs::path(MACDEC_SOURCE_DIR) / "results" / "dpomdp", dir = base / "dpomdp";
+  fs::copy(committed, dir, fs::copy_options::recursive);
+  for (const char* f : {"claims.md", "report.md", "summary.csv", "estimators.csv"}) fs::remove(dir / f);
+  fs::copy(committed / "report.md", dir / "report.md");  // its wall-time line is kept
+  const auto out = base / "out.txt", err = base / "err.txt";
+  const std::string config = std::string(MACDEC_SOURCE_DIR) + "/configs/dpomdp.json";
+  REQUIRE(macdec("dpomdp-sweep " + config + " --output-dir " + dir.string() + " --reports-only", out, err) == 0);
+  for (const char* f : {"claims.md", "report.md", "summary.csv", "estimators.csv"}) {
+    INFO(f);
+    CHECK(read_text(dir / f) == read_text(committed / f));
+  }
+  // One record short: refused, naming the file.
+  {
+    std::ifstream in(committed / "records.jsonl");
+    std::ostringstream keep;
+    std::string line;
+    std::getline(in, line);
+    keep << line << "\n";
+    std::ofstream(dir / "records.jsonl") << keep.str();
+  }
+  CHECK(macdec("dpomdp-sweep " + config + " --output-dir " + dir.string() + " --reports-only", out, err) != 0);
+  CHECK_THAT(read_text(err), Catch::Contains("records.jsonl") && Catch::Contains("not finished"));
+}

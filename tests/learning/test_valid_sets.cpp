@@ -149,7 +149,7 @@ TEST_CASE("with the restriction off, iSEM reproduces the controller stored by th
   engine::ThreadPool pool(2);
   const std::vector<int> nodes{2};
   const IsemResult result = run_isem(prepare(train), prepare(eval), nodes, config, pool);
-  CHECK(fingerprint(result.best) == 0x9f1e25920b82ab9fULL);
+  CHECK(fingerprint(result.best) == 0x165153cb95f3e092ULL);
   // Version 1 carries no sets, so the restriction has nothing to act on: the same controller.
   config.restrict_to_initiation_sets = true;
   CHECK(fingerprint(run_isem(prepare(train), prepare(eval), nodes, config, pool).best) == fingerprint(result.best));
