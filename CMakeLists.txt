@@ -61,6 +61,32 @@ add_subdirectory(models)
 add_subdirectory(learning)
 add_subdirectory(experiments)
 
+# The Python bindings (python/): on by default when pybind11 and Python's headers are found, with
+# Debian's /usr/bin/python3 (the one python3-numpy installs into) unless Python3_EXECUTABLE says
+# otherwise, so that another python3 first on the PATH (e.g. pyenv's) is not picked. Off in
+# sanitizer and fuzz builds: an uninstrumented interpreter cannot load an ASan-built module.
+set(macdec_python_default OFF)
+if(NOT MACDEC_FUZZ AND NOT MACDEC_SANITIZE)
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python interpreter of the bindings and their tests")
+  endif()
+  find_package(Python3 3.8 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python3_FOUND)
+    find_package(pybind11 2.10 CONFIG QUIET)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(macdec_python_default ON)
+  endif()
+endif()
+option(MACDEC_PYTHON "Build the Python bindings (pybind11) into build/python" ${macdec_python_default})
+if(MACDEC_PYTHON)
+  if(NOT Python3_FOUND OR NOT pybind11_FOUND)
+    find_package(Python3 3.8 REQUIRED COMPONENTS Interpreter Development.Module)
+    find_package(pybind11 2.10 REQUIRED CONFIG)
+  endif()
+  add_subdirectory(python)
+endif()
+
 include(cmake/install.cmake)
 
 if(MACDEC_FUZZ)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 #include "models/simulator/simulator_impl.hpp"
 
@@ -70,7 +71,7 @@ void Simulator::Impl::begin(std::uint64_t seed, std::uint64_t episode) {
     rt.carrying.clear();
   }
 
-  policy->begin_episode(EpisodeInfo{seed, episode, infos});
+  if (policy) policy->begin_episode(EpisodeInfo{seed, episode, infos});
   if (options.observer) options.observer->begin(scenario, seed, episode, victims);
 
   for (std::size_t v = 0; v < victims.size(); ++v) {
@@ -96,6 +97,17 @@ void Simulator::Impl::begin(std::uint64_t seed, std::uint64_t episode) {
 
 void Simulator::Impl::run_loop() {
   engine::run_hybrid(queue, *this);
+  end_episode();
+}
+
+// A stop at a decision leaves the loop between two events; starting it again there goes on
+// exactly as the uninterrupted loop would (it keeps no state of its own).
+void Simulator::Impl::run_until_decision() {
+  engine::run_hybrid(queue, *this);
+  if (!paused) end_episode();
+}
+
+void Simulator::Impl::end_episode() {
   out->summary.length = now();
   for (const Victim& v : victims) out->summary.alive += v.in_play() ? 1 : 0;
   if (options.observer) options.observer->end(out->summary);
@@ -210,10 +222,56 @@ void Simulator::run(std::uint64_t seed, std::uint64_t episode, Policy& policy, c
   s.policy = &policy;
   s.out = &out;
   s.options = options;
+  s.stepping = false;
+  s.paused = false;
   s.begin(seed, episode);
   s.run_loop();
   s.policy = nullptr;
   s.out = nullptr;
 }
+
+void Simulator::start(std::uint64_t seed, std::uint64_t episode, const RunOptions& options, EpisodeResult& out) {
+  if (options.fixed_step && !(options.step > 0.0)) throw std::invalid_argument("Simulator::start: step must be positive");
+  Impl& s = *impl_;
+  s.policy = nullptr;
+  s.out = &out;
+  s.options = options;
+  s.stepping = true;
+  s.paused = false;
+  s.begin(seed, episode);
+  s.run_until_decision();
+}
+
+bool Simulator::deciding() const { return impl_->stepping && impl_->paused; }
+bool Simulator::episode_over() const { return impl_->stepping && impl_->out && !impl_->paused; }
+
+const DecisionContext& Simulator::pending() const {
+  if (!deciding()) throw std::logic_error("Simulator::pending: no decision is pending");
+  return impl_->pending;
+}
+
+void Simulator::choose(PolicyChoice choice) {
+  if (!deciding()) throw std::logic_error("Simulator::choose: no decision is pending");
+  Impl& s = *impl_;
+  const DecisionContext& c = s.pending;
+  if (choice.macro_action < 0 || choice.macro_action >= static_cast<int>(c.valid.size()) ||
+      !c.valid[static_cast<std::size_t>(choice.macro_action)])
+    throw std::invalid_argument("macro-action " + std::to_string(choice.macro_action) + " for robot " +
+                                std::to_string(c.robot) + " is not in its initiation set");
+  if (!(choice.probability > 0.0 && choice.probability <= 1.0))
+    throw std::invalid_argument("the probability of a choice must be in (0, 1]");
+  s.paused = false;
+  s.apply_choice(c.robot, c.observation, choice);
+  s.run_until_decision();
+}
+
+double Simulator::now() const { return impl_->now(); }
+
+std::span<const RobotSnapshot> Simulator::snapshot() {
+  impl_->update_snapshots();
+  return impl_->snapshots;
+}
+
+std::span<const Victim> Simulator::victims() const { return impl_->victims; }
 
 }  // namespace models

@@ -106,6 +106,29 @@ class Simulator {
   // Same, reusing `out`'s storage.
   void run(std::uint64_t seed, std::uint64_t episode, Policy& policy, const RunOptions& options, EpisodeResult& out);
 
+  // Step by step, for an agent loop that decides from outside (the Python environment): the
+  // episode of run(), stopped at each decision. start() sets up episode `episode` of `seed`
+  // (no policy: nobody's begin_episode is called) and runs to the first decision; while
+  // deciding(), pending() is what a policy's decide() would be given, and choose() applies a
+  // choice as run() applies decide()'s, then runs to the next decision or the episode's end.
+  // Simultaneous decisions come one at a time, in run()'s order (the next one's observation may
+  // depend on the macro-action just started). Choosing what a policy would choose gives run()'s
+  // EpisodeResult bit for bit. `out` fills as the episode runs and must outlive it.
+  void start(std::uint64_t seed, std::uint64_t episode, const RunOptions& options, EpisodeResult& out);
+  bool deciding() const;
+  bool episode_over() const;  // start() was called and the episode has ended
+  // Valid while deciding(); `valid` and `type_name` stay valid until the next choose().
+  const DecisionContext& pending() const;
+  // Throws std::invalid_argument (and changes nothing) when the macro-action is outside the
+  // pending decision's initiation set or the probability outside (0, 1]; std::logic_error when
+  // no decision is pending.
+  void choose(PolicyChoice choice);
+  // The current state, as an observer sees it (every robot brought to now, as the observer's
+  // step does, which changes no result).
+  double now() const;
+  std::span<const RobotSnapshot> snapshot();
+  std::span<const Victim> victims() const;
+
  private:
   friend class sim::RobotContext;
   struct Impl;

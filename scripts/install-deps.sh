@@ -14,6 +14,7 @@ packages=(
   catch2
   gnuplot-nox
   openmpi-bin libopenmpi-dev libboost-mpi-dev libboost-serialization-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 if [ "${1:-}" = "--fuzz" ]; then
   packages+=(clang libclang-rt-14-dev llvm-14)

@@ -13,7 +13,7 @@ int Simulator::Impl::noisy(RobotRuntime& rt, int state) {
   return state;
 }
 
-void Simulator::Impl::decide(int r) {
+DecisionContext Simulator::Impl::observe(int r) {
   RobotRuntime& rt = robot(r);
   const int here = sense_here(rt);
   Observation o;
@@ -44,13 +44,29 @@ void Simulator::Impl::decide(int r) {
   ctx.observation = index;
   ctx.valid = std::span<const bool>(mask.data(), mask.size());
   ctx.time = now();
+  return ctx;
+}
+
+void Simulator::Impl::decide(int r) {
+  const DecisionContext ctx = observe(r);
+  if (stepping) {  // the choice comes from Simulator::choose
+    pending = ctx;
+    paused = true;
+    return;
+  }
   const PolicyChoice choice = policy->decide(ctx);
-  if (choice.macro_action < 0 || choice.macro_action >= n || !mask[static_cast<std::size_t>(choice.macro_action)])
+  if (choice.macro_action < 0 || choice.macro_action >= static_cast<int>(ctx.valid.size()) ||
+      !ctx.valid[static_cast<std::size_t>(choice.macro_action)])
     throw std::logic_error("policy chose macro-action " + std::to_string(choice.macro_action) + " for robot " +
                            std::to_string(r) + ", which is not in the initiation set");
   if (!(choice.probability > 0.0 && choice.probability <= 1.0))
     throw std::logic_error("policy returned a probability outside (0, 1]");
+  apply_choice(r, ctx.observation, choice);
+}
 
+void Simulator::Impl::apply_choice(int r, int index, const PolicyChoice& choice) {
+  RobotRuntime& rt = robot(r);
+  const Observation& o = rt.ma.observation;
   out->log.decisions.push_back(engine::Decision{now(), r, index, choice.macro_action, choice.probability});
   out->summary.decisions[static_cast<std::size_t>(r)] += 1;
   if (recording()) {

@@ -25,6 +25,11 @@ void Simulator::Impl::reward(double value) {
 }
 
 void Simulator::Impl::observer_step(bool control_tick) {
+  update_snapshots();
+  options.observer->step(now(), control_tick, snapshots, victims);
+}
+
+void Simulator::Impl::update_snapshots() {
   for (RobotRuntime& rt : robots) current(rt);
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const RobotRuntime& rt = robots[i];
@@ -36,7 +41,6 @@ void Simulator::Impl::observer_step(bool control_tick) {
     s.carrying = rt.carrying.empty() ? -1 : rt.carrying.front();
     s.body = rt.body.get();
   }
-  options.observer->step(now(), control_tick, snapshots, victims);
 }
 
 }  // namespace models

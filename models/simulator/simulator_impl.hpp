@@ -147,6 +147,10 @@ struct Simulator::Impl final : engine::HybridSystem {
   EpisodeResult* out = nullptr;
   RunOptions options;
   bool done = false;
+  // Stepping (Simulator::start): no policy; a decision stops the run loop until choose().
+  bool stepping = false;
+  bool paused = false;
+  DecisionContext pending;
 
   explicit Impl(const Scenario& s);
 
@@ -158,7 +162,10 @@ struct Simulator::Impl final : engine::HybridSystem {
   // ---- the episode (simulator.cpp) ----
   void begin(std::uint64_t seed, std::uint64_t episode);
   void run_loop();
-  bool finished() const override { return done; }
+  // Runs the loop until a decision stops it (stepping) or the episode ends; then its end.
+  void run_until_decision();
+  void end_episode();
+  bool finished() const override { return done || paused; }
   engine::GuardCrossing locate(double t0, double t_end) override;
   void advance(double t_star, bool crossing) override;
   void finish(int reason);
@@ -208,6 +215,11 @@ struct Simulator::Impl final : engine::HybridSystem {
   }
   int noisy(RobotRuntime& rt, int state);
   void decide(int r);
+  // decide()'s two halves: the observation and initiation mask (into rt), and the choice's
+  // record and macro-action.
+  DecisionContext observe(int r);
+  void apply_choice(int r, int observation, const PolicyChoice& choice);
+  void update_snapshots();
 
   // ---- the macro-action state machine (simulator/macro_actions.cpp) ----
   template <class F>
