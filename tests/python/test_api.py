@@ -143,8 +143,8 @@ def test_scenario_descriptions(macdec, sar):
     assert sar.observation_count("ugv_1") == 18 * len(sar.sites) ** 2
     text = sar.describe_observation(0, 0)
     assert "not holding" in text and sar.sites[0] in text
-    names = sar.macro_action_names("uav_0")
-    mask = sar.valid_macro_actions("uav_0", 0)
+    names = sar.macro_action_names("uav_3")
+    mask = sar.valid_macro_actions("uav_3", 0)
     assert mask.dtype == np.bool_ and mask.shape == (len(names),) and mask.any()
 
 

@@ -198,7 +198,7 @@ def test_sweep_writes_the_records_of_the_cli(macdec, tmp_path):
         "algorithms": ["poem", "frequency"], "repetitions": 1, "seed": 11,
         "poem": {"max_iterations": 20},
         "evaluation": {"eval_min": 10, "test_episodes": 20, "onpolicy_episodes": 20, "reference_episodes": 20},
-        "figures": [],
+        "figures": [{"name": "k", "x": "K"}],
     }
     path = tmp_path / "tiny.json"
     path.write_text(json.dumps(config))
