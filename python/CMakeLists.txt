@@ -10,12 +10,8 @@ pybind11_add_module(macdec_python MODULE NO_EXTRAS
   src/env_dpomdp.cpp
   src/data.cpp
   src/batch.cpp
+  src/learn.cpp
 )
-# TEMPORARY until the learner registry is merged from main.
-if(EXISTS ${PROJECT_SOURCE_DIR}/learning/learner_registry.hpp)
-  target_sources(macdec_python PRIVATE src/learn.cpp)
-  target_compile_definitions(macdec_python PRIVATE MACDEC_PYTHON_LEARN=1)
-endif()
 set_target_properties(macdec_python PROPERTIES
   OUTPUT_NAME _macdec
   LIBRARY_OUTPUT_DIRECTORY ${macdec_python_dir}/macdec)

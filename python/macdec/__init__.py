@@ -19,13 +19,10 @@ from ._macdec import (  # noqa: F401
     collect,
     estimate,
     evaluate,
+    learn,
+    learners,
     sweep,
 )
-
-try:  # TEMPORARY until the learner registry is merged
-    from ._macdec import learn, learners  # noqa: F401
-except ImportError:
-    pass
 
 __all__ = [
     "Controller",

@@ -10,6 +10,7 @@
 #include "experiments/learn_request.hpp"
 #include "learning/learner_registry.hpp"
 #include "learning/learning_data.hpp"
+#include "learning/memory_estimate.hpp"
 
 namespace macdec_python {
 
@@ -121,6 +122,12 @@ ControllerHandle learn(const std::string& algo, const DatasetHandle& train, cons
   if (scenario && scenario->hash != tr.header.scenario_hash)
     throw py::value_error("learn: the training data comes from scenario " + tr.header.scenario_hash + " but " +
                           scenario->path + " is scenario " + scenario->hash);
+  // As `macdec learn`: refuse a run that would not fit in memory before it starts.
+  const int chunks = request.fields.contains("poem") && request.fields["poem"].contains("e_step_chunks") &&
+                             request.fields["poem"]["e_step_chunks"].is_number_integer()
+                         ? request.fields["poem"]["e_step_chunks"].get<int>()
+                         : learning::defaults::e_step_chunks;
+  learning::check_learning_memory(tr.header.agents, Q, prepared.slots, chunks, "Q");
   learning::LearnerResult result;
   {
     py::gil_scoped_release release;
@@ -130,9 +137,8 @@ ControllerHandle learn(const std::string& algo, const DatasetHandle& train, cons
     result = experiments::run_learn_request(request, prepared, tr, train_data, eval_data,
                                             scenario ? scenario->scenario.get() : nullptr, pool);
   }
-  ControllerHandle out{std::make_shared<const learning::JointController>(std::move(result.controller))};
-  out.log = std::make_shared<const nlohmann::json>(std::move(result.log));
-  return out;
+  return ControllerHandle{std::make_shared<const learning::JointController>(std::move(result.controller)),
+                          std::make_shared<const nlohmann::json>(std::move(result.log))};
 }
 
 }  // namespace

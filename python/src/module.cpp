@@ -264,7 +264,5 @@ PYBIND11_MODULE(_macdec, m) {
   macdec_python::bind_dpomdp_env(m);
   macdec_python::bind_data(m);
   macdec_python::bind_batch(m);
-#ifdef MACDEC_PYTHON_LEARN
   macdec_python::bind_learn(m);
-#endif
 }
