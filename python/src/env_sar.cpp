@@ -11,6 +11,7 @@
 #include "common.hpp"
 #include "experiments/render/svg_render.hpp"
 #include "experiments/render/trace_reader.hpp"
+#include "models/motion/geometry.hpp"
 #include "models/observation.hpp"
 #include "models/policies/expert_policy.hpp"
 #include "models/simulator.hpp"
@@ -134,7 +135,7 @@ class SarEnv {
       const auto& s = robots[static_cast<std::size_t>(r)];
       pose.mutable_at(r, 0) = s.pose.position.x();
       pose.mutable_at(r, 1) = s.pose.position.y();
-      pose.mutable_at(r, 2) = s.pose.heading;
+      pose.mutable_at(r, 2) = models::motion::wrap_angle(s.pose.heading);  // as traces give it
       carrying.mutable_at(r) = s.carrying;
       running.mutable_at(r) = s.macro_action;
     }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -114,4 +116,61 @@ TEST_CASE("observation noise replaces reported states by random ones", "[models]
   REQUIRE(at_muster > 100);
   REQUIRE(nonzero > at_muster / 2);
   REQUIRE(nonzero < at_muster * 5 / 6);
+}
+
+TEST_CASE("stepping (start/choose) with a policy's choices gives run()'s episode bit for bit",
+          "[models][simulator][stepping]") {
+  // The reference is run() itself with the same policy; stepping hands the same decisions out one
+  // at a time, and its traces (event records included) must be identical.
+  for (const char* name : {"sar", "sar-obstacles"}) {
+    const Scenario& s = models_test::scenario(name);
+    Simulator sim(s);
+    RunOptions options;
+    options.record_events = true;
+    for (std::uint64_t k = 0; k < 10; ++k) {
+      CAPTURE(name, k);
+      RandomPolicy reference;
+      const EpisodeResult expected = sim.run(models_test::kRootSeed, k, reference, options);
+      RandomPolicy policy;
+      policy.begin_episode(EpisodeInfo{models_test::kRootSeed, k, sim.robots()});
+      EpisodeResult out;
+      sim.start(models_test::kRootSeed, k, options, out);
+      int steps = 0;
+      while (sim.deciding()) {
+        REQUIRE(sim.now() == sim.pending().time);
+        sim.choose(policy.decide(sim.pending()));
+        ++steps;
+      }
+      REQUIRE(sim.episode_over());
+      REQUIRE(steps == static_cast<int>(expected.log.decisions.size()));
+      REQUIRE(out.log == expected.log);
+      REQUIRE(out.summary.discounted_return == expected.summary.discounted_return);
+      REQUIRE(out.summary.decisions == expected.summary.decisions);
+      REQUIRE(out.summary.length == expected.summary.length);
+      REQUIRE(out.events.size() == expected.events.size());
+    }
+  }
+}
+
+TEST_CASE("stepping refuses a macro-action outside the initiation set and changes nothing",
+          "[models][simulator][stepping]") {
+  const Scenario& s = models_test::scenario("sar");
+  Simulator sim(s);
+  REQUIRE_FALSE(sim.deciding());
+  REQUIRE_THROWS_AS(sim.pending(), std::logic_error);
+  EpisodeResult out;
+  sim.start(3, 0, RunOptions{}, out);
+  REQUIRE(sim.deciding());
+  const DecisionContext c = sim.pending();
+  const auto invalid = std::find(c.valid.begin(), c.valid.end(), false);
+  REQUIRE(invalid != c.valid.end());
+  const int m = static_cast<int>(invalid - c.valid.begin());
+  REQUIRE_THROWS_WITH(sim.choose({m, 1.0}), "macro-action " + std::to_string(m) + " for robot " +
+                                                std::to_string(c.robot) + " is not in its initiation set");
+  REQUIRE_THROWS_AS(sim.choose({static_cast<int>(c.valid.size()), 1.0}), std::invalid_argument);
+  REQUIRE_THROWS_WITH(sim.choose({static_cast<int>(std::find(c.valid.begin(), c.valid.end(), true) - c.valid.begin()), 0.0}),
+                      "the probability of a choice must be in (0, 1]");
+  REQUIRE(sim.deciding());
+  REQUIRE(sim.pending().robot == c.robot);
+  REQUIRE(out.log.decisions.empty());
 }
