@@ -45,7 +45,6 @@ def main(argv=None):
     # The expert, on the same episodes, from Python's step loop.
     env = macdec.SarEnv(scenario)
     returns, saved = [], []
-    env.reset(seed=args.seed + 1000, options={"episode": 0})
     for k in range(args.onpolicy):
         obs, infos = env.reset(seed=args.seed + 1000, options={"episode": k})
         while env.agents:
