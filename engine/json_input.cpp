@@ -172,9 +172,17 @@ JsonObject::JsonObject(const json& value, const JsonSource& source, std::string 
   if (!value.is_object()) fail_here("expected an object, got " + describe_json(value));
 }
 
-bool JsonObject::has(std::string_view key) const { return value_->contains(key); }
+void JsonObject::note_asked(std::string_view key) const {
+  if (std::find(asked_.begin(), asked_.end(), key) == asked_.end()) asked_.emplace_back(key);
+}
+
+bool JsonObject::has(std::string_view key) const {
+  note_asked(key);
+  return value_->contains(key);
+}
 
 const json& JsonObject::at(std::string_view key) const {
+  note_asked(key);
   const auto it = value_->find(key);
   if (it == value_->end()) fail(key, "missing required field");
   if (std::find(used_.begin(), used_.end(), key) == used_.end()) used_.emplace_back(key);
@@ -283,7 +291,11 @@ void JsonObject::only(std::initializer_list<const char*> known) const {
 
 void JsonObject::finish() const {
   for (auto it = value_->begin(); it != value_->end(); ++it)
-    if (std::find(used_.begin(), used_.end(), it.key()) == used_.end()) fail(it.key(), "unknown key");
+    if (std::find(used_.begin(), used_.end(), it.key()) == used_.end()) {
+      std::string known;
+      for (const std::string& k : asked_) known += (known.empty() ? "\"" : ", \"") + k + "\"";
+      fail(it.key(), known.empty() ? "unknown key (no keys are expected here)" : "unknown key (known keys: " + known + ")");
+    }
 }
 
 void JsonObject::fail(std::string_view key, const std::string& message) const { source_->fail(key_path(key), message); }

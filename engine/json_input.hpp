@@ -115,7 +115,8 @@ class JsonObject {
   std::vector<std::string> keys() const;
   // Fails on the first key not in `known`.
   void only(std::initializer_list<const char*> known) const;
-  // Fails on the first key that no getter (nor has()) asked for.
+  // Fails on the first key that no getter read; the message lists the known keys: every key
+  // a getter or has() asked for, in the order asked.
   void finish() const;
 
   [[noreturn]] void fail(std::string_view key, const std::string& message) const;
@@ -131,7 +132,9 @@ class JsonObject {
   const nlohmann::json* value_;
   const JsonSource* source_;
   std::string path_;
+  void note_asked(std::string_view key) const;
   mutable std::vector<std::string> used_;
+  mutable std::vector<std::string> asked_;  // for finish()'s message
 };
 
 // A view of one JSON array.

@@ -6,6 +6,7 @@ add_library(macdec_experiments
   progress.cpp
   episode_runner.cpp
   data_collection.cpp
+  scenario_files.cpp
   on_policy.cpp
   controller_policy.cpp
   slot_scorers.cpp
@@ -31,6 +32,8 @@ target_include_directories(macdec_experiments PUBLIC $<BUILD_INTERFACE:${PROJECT
 target_link_libraries(macdec_experiments
   PUBLIC macdec_models macdec_dpomdp macdec_learning macdec_engine nlohmann_json::nlohmann_json
   PRIVATE macdec_warnings)
+# The installed scenarios, where a built-in scenario name is looked for (scenario_files.cpp).
+target_compile_definitions(macdec_experiments PRIVATE MACDEC_SHARE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/macdec")
 
 if(MACDEC_WITH_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)

@@ -54,7 +54,7 @@ learning::Dataset collect_dataset(const models::Scenario& scenario, const std::s
     const models::Simulator probe(scenario);
     h.gamma = probe.discount();
     for (int r = 0; r < probe.robot_count(); ++r) {
-      learning::AgentSpec agent(probe.type_name(r), probe.observation_count(), probe.macro_action_count(r));
+      learning::AgentSpec agent(probe.type_name(r), probe.observation_count(r), probe.macro_action_count(r));
       // The initiation sets, so that learners and estimators use the policy that is executed.
       const auto M = static_cast<std::size_t>(agent.actions);
       agent.valid.assign(static_cast<std::size_t>(agent.observations) * M, 0);

@@ -28,6 +28,7 @@ const char* end_reason_name(EndReason r) {
     case EndReason::victim_died: return "victim_died";
     case EndReason::timeout: return "timeout";
     case EndReason::episode_end: return "episode_end";
+    case EndReason::completed: return "completed";
   }
   return "?";
 }

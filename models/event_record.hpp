@@ -28,6 +28,7 @@ enum class EndReason : std::uint8_t {
   victim_died,   // GoToMuster: the carried victim died on the way
   timeout,
   episode_end,
+  completed,     // a plain completion: the macro-action did what it does (e.g. a wait elapsed)
 };
 
 const char* event_kind_name(EventKind k);

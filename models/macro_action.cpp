@@ -7,6 +7,11 @@
 
 namespace models {
 
+std::string MacroActionKind::label(int parameter) const {
+  if (parameter_name_.empty()) return id_;
+  return id_ + "(" + parameter_name_ + "=" + std::to_string(parameter) + ")";
+}
+
 int MacroActionContext::nearest_free_victim(int site) {
   const Vec2 p = position();
   const std::span<const Victim> all = victims();

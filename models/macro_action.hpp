@@ -45,7 +45,7 @@ class MacroActionContext {
   virtual const RobotType& type() const = 0;
   virtual const Scenario& scenario() const = 0;
   virtual double now() const = 0;
-  virtual int parameter() const = 0;                // the MacroAction's parameter (e.g. its site)
+  virtual int parameter() const = 0;                // the MacroAction's parameter (its kind names it)
   virtual const Observation& observation() const = 0;  // at the decision that started it
   virtual Vec2 position() = 0;                      // the robot's position now
   virtual bool inside(int site) = 0;                // whether the robot is inside the site now
@@ -100,11 +100,16 @@ class MacroActionContext {
 
 class MacroActionKind {
  public:
-  explicit MacroActionKind(std::string id) : id_(std::move(id)) {}
+  // `parameter_name` says what the one integer parameter of its macro-actions is (e.g. "site",
+  // "seconds"); empty when the kind takes none.
+  explicit MacroActionKind(std::string id, std::string parameter_name = {})
+      : id_(std::move(id)), parameter_name_(std::move(parameter_name)) {}
   virtual ~MacroActionKind() = default;
   const std::string& id() const { return id_; }  // the registry's name, e.g. "go_to_site"
-  // For traces and logs, e.g. "GoToSite(3)".
-  virtual std::string label(int parameter) const = 0;
+  const std::string& parameter_name() const { return parameter_name_; }
+  // For traces and logs. Default: the id, with the parameter by name when the kind takes
+  // one: "wait(seconds=5)". The paper's kinds keep their own: "GoToSite(3)", "PickUp".
+  virtual std::string label(int parameter) const;
 
   // The initiation test.
   virtual bool initiable(const Observation& o, const RobotType& type, int parameter) const = 0;
@@ -122,15 +127,18 @@ class MacroActionKind {
 
  private:
   std::string id_;
+  std::string parameter_name_;
 };
 
 // One macro-action a robot type offers: a kind and its parameter.
 struct MacroAction {
   const MacroActionKind* kind = nullptr;
-  int site = 0;  // the parameter: the target site of go_to_site; unused by others
+  // What kind->parameter_name() says: the target site of go_to_site, the seconds of a wait;
+  // unused (0) by kinds that take none.
+  int parameter = 0;
   bool is(const char* id) const { return kind->id() == id; }
 };
 
-inline std::string macro_action_name(const MacroAction& m) { return m.kind->label(m.site); }
+inline std::string macro_action_name(const MacroAction& m) { return m.kind->label(m.parameter); }
 
 }  // namespace models

@@ -5,8 +5,8 @@
 
 namespace models {
 
-int encode_observation(const Observation& o, int s) {
-  if (o.self_state < 0 || o.self_state >= kSelfStates || o.location < 0 || o.location >= s || o.location_state < 0 ||
+int encode_observation(const Observation& o, int s, int self_states) {
+  if (o.self_state < 0 || o.self_state >= self_states || o.location < 0 || o.location >= s || o.location_state < 0 ||
       o.location_state >= kSiteStates || o.second_location < 0 || o.second_location >= s ||
       o.second_location_state < 0 || o.second_location_state >= kSiteStates)
     throw std::out_of_range("encode_observation: a field is out of range");
@@ -14,8 +14,8 @@ int encode_observation(const Observation& o, int s) {
          o.second_location_state;
 }
 
-Observation decode_observation(int index, int s) {
-  if (index < 0 || index >= observation_count(s))
+Observation decode_observation(int index, int s, int self_states) {
+  if (index < 0 || index >= observation_count(s, self_states))
     throw std::out_of_range("decode_observation: index " + std::to_string(index) + " is out of range");
   Observation o;
   o.second_location_state = index % kSiteStates;

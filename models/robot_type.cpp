@@ -17,7 +17,7 @@ RobotType::RobotType(std::string name, std::string model, const RobotTraits& tra
 void RobotType::initiation_mask(const Observation& o, std::span<bool> mask) const {
   for (std::size_t m = 0; m < macro_actions_.size(); ++m) {
     const MacroAction& a = macro_actions_[m];
-    mask[m] = a.kind->initiable(o, *this, a.site);
+    mask[m] = a.kind->initiable(o, *this, a.parameter);
   }
 }
 

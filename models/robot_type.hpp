@@ -7,6 +7,7 @@
 //
 // New types register themselves in the RobotTypeRegistry (robot_registry.hpp) from their own
 // source file in models/robots/; the engine and the simulator never name a concrete type.
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -24,11 +25,22 @@ namespace models {
 using motion::Rect;
 using motion::Vec2;
 
+// What the expert policy (models/policies/expert_policy.hpp) does with a carrier that holds
+// at least one victim but fewer than its capacity. The JSON field of a carrier type is
+// "expert_when_partly_loaded": "pick_up_here" (the default) or "deliver". A robot that carries
+// at most one is never partly loaded, so the rule does not change the paper's expert.
+enum class PartialLoadRule : std::uint8_t {
+  pick_up_here,  // PickUp again while at a victim site whose observed state is 1 or 2, else GoToMuster
+  deliver,       // GoToMuster as soon as it holds one
+};
+
 struct RobotTraits {
   double radius = 0.3;
   bool ground = true;            // avoids other ground robots and walls, and is blocked by walls
   bool senses_health = true;     // reports 0/1/2 at a site; false: 1 when live victims are present
-  int carry_capacity = 0;        // victims carried at once; 0: cannot carry
+  int carry_capacity = 0;        // victims carried at once; 0: cannot carry. It observes how many
+                                 // it carries (0 .. capacity): observation.hpp
+  PartialLoadRule expert_when_partly_loaded = PartialLoadRule::pick_up_here;
   double control_period = 0.2;   // s, control ticks at multiples of it
   double max_speed = 1.0;        // bound on the planar speed (used to skip far guards)
   double pickup_distance = 0.3;  // carriers: within this of the victim to pick it up
@@ -106,6 +118,11 @@ class RobotType {
   const RobotTraits& traits() const { return traits_; }
   std::span<const MacroAction> macro_actions() const { return macro_actions_; }
   int macro_action_count() const { return static_cast<int>(macro_actions_.size()); }
+  // Its self states (how many victims it may carry, plus one; at least 2) and so the size of
+  // its observation space in a world of `sites` sites (observation.hpp): 18 s^2 for a robot
+  // that carries at most one, 9 (capacity + 1) s^2 above.
+  int self_state_count() const { return models::self_state_count(traits_.carry_capacity); }
+  int observation_count(int sites) const { return models::observation_count(sites, self_state_count()); }
 
   // Initiation sets as a function of the observation only, so that a learner can mask from
   // the observation alone. Default: each macro-action's own initiation test

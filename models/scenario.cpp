@@ -1,6 +1,7 @@
 #include "models/scenario.hpp"
 
 #include <cmath>
+#include <iostream>
 #include <numbers>
 
 #include <nlohmann/json.hpp>
@@ -191,6 +192,17 @@ void read_communication(const JsonObject& root, Scenario& s) {
     s.communication.ranges[static_cast<std::size_t>(tb * n + ta)] = range;
   }
   c.finish();
+  // A pair of types without a range never communicates: allowed (a lone scout), but said.
+  std::vector<int> count(static_cast<std::size_t>(n), 0);
+  for (const RobotSpec& r : s.robots) ++count[static_cast<std::size_t>(r.type)];
+  for (int a = 0; a < n; ++a)
+    for (int b = a; b < n; ++b) {
+      const int na = count[static_cast<std::size_t>(a)], nb = count[static_cast<std::size_t>(b)];
+      if (s.communication.range(a, b) >= 0.0 || na == 0 || nb == 0 || (a == b && na < 2)) continue;
+      s.warnings.push_back(c.source().file + ": " + c.key_path("ranges") + ": no range for the pair of types (" +
+                           s.types[static_cast<std::size_t>(a)]->name() + ", " +
+                           s.types[static_cast<std::size_t>(b)]->name() + "), so their robots never communicate");
+    }
 }
 
 void check_reachability(const Scenario& s, const JsonObject& root) {
@@ -265,7 +277,9 @@ Scenario parse_scenario(const std::string& json_text, const std::string& source)
 }
 
 Scenario load_scenario(const std::string& path) {
-  return parse_scenario(engine::read_text_file(path), path);
+  Scenario s = parse_scenario(engine::read_text_file(path), path);
+  for (const std::string& w : s.warnings) std::cerr << "warning: " << w << "\n";
+  return s;
 }
 
 }  // namespace models

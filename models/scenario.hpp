@@ -41,6 +41,10 @@ struct RobotSpec {
   Pose start;
 };
 
+// Ranges are per unordered pair of robot types ("between": [a, b], Chebyshev distance). A
+// range is not required for every pair: a pair that is not listed never communicates. The
+// loader warns (Scenario::warnings) for each listed-less pair of which the scenario has
+// robots on both sides.
 struct CommunicationParams {
   double period = 1.0;               // s between exchange attempts of a pair in range
   double success_probability = 0.95;
@@ -71,6 +75,10 @@ struct Scenario {
   double horizon = 120.0;
   double discount = 0.99;          // per second
   SimulationParams simulation;
+  // What is allowed but probably not meant ("file: field: message"), e.g. a pair of robots
+  // that can never communicate. load_scenario() prints each to stderr; parse_scenario() only
+  // fills them.
+  std::vector<std::string> warnings;
 
   int site_count() const { return static_cast<int>(sites.size()); }
   int robot_count() const { return static_cast<int>(robots.size()); }

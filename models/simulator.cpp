@@ -27,7 +27,7 @@ Simulator::Impl::Impl(const Scenario& s) : scenario(s) {
     rt.context.sim = this;
     rt.context.rt = &rt;
     if (rt.type->traits().ground) ticks.ground_robot.push_back(static_cast<int>(i));
-    infos.push_back(RobotInfo{rt.type->name(), rt.type_index, models::observation_count(s.site_count()),
+    infos.push_back(RobotInfo{rt.type->name(), rt.type_index, rt.type->observation_count(s.site_count()),
                               rt.type->macro_action_count()});
   }
   for (const auto& t : s.types) ticks.period.push_back(t->traits().control_period);
@@ -185,7 +185,14 @@ Simulator& Simulator::operator=(Simulator&&) noexcept = default;
 
 const Scenario& Simulator::scenario() const { return impl_->scenario; }
 int Simulator::robot_count() const { return static_cast<int>(impl_->robots.size()); }
-int Simulator::observation_count() const { return models::observation_count(impl_->scenario.site_count()); }
+int Simulator::observation_count() const {
+  int most = 0;
+  for (const RobotInfo& r : impl_->infos) most = std::max(most, r.observation_count);
+  return most;
+}
+int Simulator::observation_count(int robot) const {
+  return impl_->scenario.robot_type(robot).observation_count(impl_->scenario.site_count());
+}
 int Simulator::macro_action_count(int robot) const { return impl_->scenario.robot_type(robot).macro_action_count(); }
 const std::string& Simulator::type_name(int robot) const { return impl_->scenario.robot_type(robot).name(); }
 int Simulator::type_index(int robot) const { return impl_->scenario.robots[static_cast<std::size_t>(robot)].type; }
@@ -193,8 +200,8 @@ double Simulator::discount() const { return impl_->scenario.discount; }
 std::span<const RobotInfo> Simulator::robots() const { return impl_->infos; }
 
 void Simulator::valid_macro_actions(int robot, int observation, std::span<bool> mask) const {
-  impl_->scenario.robot_type(robot).initiation_mask(decode_observation(observation, impl_->scenario.site_count()),
-                                                   mask);
+  const RobotType& type = impl_->scenario.robot_type(robot);
+  type.initiation_mask(decode_observation(observation, impl_->scenario.site_count(), type.self_state_count()), mask);
 }
 
 EpisodeResult Simulator::run(std::uint64_t seed, std::uint64_t episode, Policy& policy, const RunOptions& options) {

@@ -53,6 +53,7 @@ struct RobotSnapshot {
   std::span<const double> input;  // the held input (type-specific meaning)
   int macro_action = -1;
   int carrying = -1;               // victim index, -1 when empty (first carried victim)
+  std::span<const int> carried;    // every victim it carries, in pick-up order
   const RobotBody* body = nullptr;
 };
 
@@ -92,7 +93,10 @@ class Simulator {
 
   const Scenario& scenario() const;
   int robot_count() const;
-  int observation_count() const;            // the same for every robot: 18 s^2
+  // The robot's observation count: 18 s^2 for a robot that carries at most one, 9 (capacity
+  // + 1) s^2 above (observation.hpp). Without a robot: the largest (18 s^2 for the paper's).
+  int observation_count(int robot) const;
+  int observation_count() const;
   int macro_action_count(int robot) const;  // UGV 7, UAV 6 (for s = 6)
   const std::string& type_name(int robot) const;
   int type_index(int robot) const;

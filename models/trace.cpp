@@ -82,12 +82,18 @@ void TraceRecorder::step(double time, bool control_tick, std::span<const RobotSn
                          std::span<const Victim> victims) {
   if (!control_tick) return;
   json rs = json::array();
-  for (const RobotSnapshot& r : robots)
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    const RobotSnapshot& r = robots[i];
+    // A robot that may carry several: every victim it carries; else the one or -1 (as ever).
+    json carrying = r.carrying;
+    if (scenario_->robot_type(static_cast<int>(i)).traits().carry_capacity > 1)
+      carrying = json(std::vector<int>(r.carried.begin(), r.carried.end()));
     rs.push_back({{"x", r.pose.position.x()},
                   {"y", r.pose.position.y()},
                   {"heading", motion::wrap_angle(r.pose.heading)},
-                  {"carrying", r.carrying},
+                  {"carrying", std::move(carrying)},
                   {"macro_action", r.macro_action}});
+  }
   json status = json::array(), health = json::array();
   for (const Victim& v : victims) {
     status.push_back(victim_status_name(v.status));
@@ -103,7 +109,7 @@ void TraceRecorder::event(const EventRecord& e) {
   switch (e.kind) {
     case EventKind::decision: {
       const RobotType& t = scenario_->robot_type(e.robot);
-      const Observation o = decode_observation(e.observation, scenario_->site_count());
+      const Observation o = decode_observation(e.observation, scenario_->site_count(), t.self_state_count());
       j["macro_action"] = e.macro_action;
       j["macro_action_name"] = macro_action_name(t.macro_actions()[static_cast<std::size_t>(e.macro_action)]);
       j["observation"] = e.observation;

@@ -12,6 +12,7 @@
 #include "engine/atomic_file.hpp"
 #include "engine/random_stream.hpp"
 #include "experiments/dpomdp/dpomdp_experiments.hpp"
+#include "experiments/scenario_files.hpp"
 #include "engine/json_input.hpp"
 #include "experiments/statistics.hpp"
 #include "learning/isem.hpp"
@@ -38,6 +39,7 @@ SweepConfig load_sweep_config(const std::string& file) {
     SweepProblem sp;
     sp.name = p.string("name", 1);
     sp.file = p.string("file", 1);
+    sp.path = resolve_config_path(file, p.key_path("file"), sp.file, false);
     sp.discount = p.number("discount", 1e-9, 1.0 - 1e-12);
     sp.horizon = static_cast<int>(p.integer("horizon", 1, 100000));
     if (p.has("references")) {
@@ -453,7 +455,7 @@ void run_sweep(const SweepConfig& config, engine::ThreadPool& pool, std::ostream
   std::vector<Record> records;
   std::string jsonl;
   std::vector<models::dpomdp::Model> models;
-  for (const auto& p : config.problems) models.push_back(models::dpomdp::load_dpomdp(p.file));
+  for (const auto& p : config.problems) models.push_back(models::dpomdp::load_dpomdp(p.path));
   for (std::size_t pi = 0; pi < config.problems.size(); ++pi)
     for (int rep = 0; rep < config.repetitions; ++rep) {
       const RepetitionData data = collect_repetition(config, pi, models[pi], rep, pool);

@@ -28,7 +28,8 @@ struct ReferenceValue {
 
 struct SweepProblem {
   std::string name;
-  std::string file;
+  std::string file;  // as written (reports show it)
+  std::string path;  // where it was found: relative to the config file (experiments/scenario_files.hpp)
   double discount = 0.9;  // overrides the file's discount line
   int horizon = 20;       // steps per episode of the data
   std::vector<ReferenceValue> references;

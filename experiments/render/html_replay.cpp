@@ -57,6 +57,8 @@ std::string render_html(const Trace& tr) {
   for (const HealthClass c : {HealthClass::high, HealthClass::medium, HealthClass::critical, HealthClass::deceased,
                               HealthClass::delivered})
     colours[health_class_name(c)] = health_class_colour(c);
+  json styles = json::array();
+  for (const RobotStyle& s : robot_type_styles(tr)) styles.push_back({{"fill", s.fill}, {"stroke", s.stroke}});
   const json config = {
       {"layout",
        {{"scale", L.scale}, {"left", L.left}, {"top", L.top}, {"world_x0", L.world_x0}, {"world_y1", L.world_y1},
@@ -65,6 +67,7 @@ std::string render_html(const Trace& tr) {
       {"high_health", kHighHealth},
       {"end_time", tr.end_time()},
       {"colours", colours},
+      {"type_styles", styles},
   };
   const std::string title = "macdec replay: " + tr.scenario_name + ", seed " + std::to_string(tr.seed) +
                             ", episode " + std::to_string(tr.episode);

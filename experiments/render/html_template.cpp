@@ -85,11 +85,18 @@ const char* replay_template() {
     return null;
   }
   function maName(r, m) { return m < 0 ? "idle" : typeOf(r).macro_actions[m]; }
+  function typeIndex(r) {
+    for (var i = 0; i < types.length; ++i) if (types[i].name === robots[r].type) return i;
+    return 0;
+  }
+  // Every victim a robot carries: the trace's list for a type that carries several, else the one.
+  function load(rs) { return Array.isArray(rs.carrying) ? rs.carrying : rs.carrying >= 0 ? [rs.carrying] : []; }
+  function loadText(l) { return l.map(function (v) { return "v" + v; }).join(", "); }
 
   // Where each victim was last carried, per step (for victims that died on board).
   var lastCarried = [], prev = victims.map(function () { return null; });
   steps.forEach(function (s) {
-    s.robots.forEach(function (rs) { if (rs.carrying >= 0) prev[rs.carrying] = [rs.x, rs.y]; });
+    s.robots.forEach(function (rs) { load(rs).forEach(function (v) { prev[v] = [rs.x, rs.y]; }); });
     lastCarried.push(prev.slice());
   });
   var slot = 0.5, cols = Math.max(1, Math.floor((muster[1] - muster[0] - 0.1) / slot));
@@ -106,7 +113,7 @@ const char* replay_template() {
     var rs = a.robots.map(function (p, r) {
       var q = b ? b.robots[r] : p;
       return { x: p.x + al * (q.x - p.x), y: p.y + al * (q.y - p.y), h: wrap(p.heading + al * wrap(q.heading - p.heading)),
-               carrying: p.carrying, ma: p.macro_action };
+               load: load(p), ma: p.macro_action };
     });
     var vs = victims.map(function (info, v) {
       var st = a.victims[v], f = { status: st, x: info.position[0], y: info.position[1], carrier: -1 };
@@ -119,7 +126,11 @@ const char* replay_template() {
       if (t >= info.death_time) f.health = 0;
       if (f.health <= 0) f.status = "dead";
       f.cls = healthClass(f.health);
-      for (var r = 0; r < rs.length; ++r) if (rs[r].carrying === v) { f.carrier = r; f.x = rs[r].x; f.y = rs[r].y; }
+      for (var r = 0; r < rs.length; ++r) {
+        var k = rs[r].load.indexOf(v);
+        // Side by side across the robot when it carries several (0.3 m apart), as the SVG.
+        if (k >= 0) { f.carrier = r; f.x = rs[r].x + 0.3 * (k - 0.5 * (rs[r].load.length - 1)); f.y = rs[r].y; }
+      }
       if (f.carrier < 0 && lastCarried[i][v]) { f.x = lastCarried[i][v][0]; f.y = lastCarried[i][v][1]; }
       return f;
     });
@@ -143,23 +154,24 @@ const char* replay_template() {
     var title = el("title", {}, g);
     return { g: g, c: c, tick: tick, cross: cross, label: label, title: title };
   });
-  function ugv(g, r) {
+  function ugv(g, r, c) {
     el("polygon", { points: [-r, -0.8 * r, 0.55 * r, -0.8 * r, 1.45 * r, 0, 0.55 * r, 0.8 * r, -r, 0.8 * r].join(" "),
-                    fill: "#3b6fb6", stroke: "#15325e", "stroke-width": 1.5, "stroke-linejoin": "round" }, g);
+                    fill: c.fill, stroke: c.stroke, "stroke-width": 1.5, "stroke-linejoin": "round" }, g);
   }
-  function uav(g, r) {
-    var a = 0.75 * r, arms = el("g", { fill: "#8e44ad", "fill-opacity": 0.35, stroke: "#4a1d5e", "stroke-width": 1.2 }, g);
+  function uav(g, r, c) {
+    var a = 0.75 * r, arms = el("g", { fill: c.fill, "fill-opacity": 0.35, stroke: c.stroke, "stroke-width": 1.2 }, g);
     [[-a, -a], [-a, a], [a, -a], [a, a]].forEach(function (p) {
       el("line", { x1: 0, y1: 0, x2: p[0], y2: p[1] }, arms);
       el("circle", { cx: p[0], cy: p[1], r: 0.45 * r }, arms);
     });
-    el("circle", { cx: 0, cy: 0, r: 0.38 * r, fill: "#8e44ad", stroke: "#4a1d5e", "stroke-width": 1.2 }, g);
-    el("line", { x1: 0, y1: 0, x2: 1.5 * r, y2: 0, stroke: "#4a1d5e", "stroke-width": 2, "stroke-linecap": "round" }, g);
+    el("circle", { cx: 0, cy: 0, r: 0.38 * r, fill: c.fill, stroke: c.stroke, "stroke-width": 1.2 }, g);
+    el("line", { x1: 0, y1: 0, x2: 1.5 * r, y2: 0, stroke: c.stroke, "stroke-width": 2, "stroke-linecap": "round" }, g);
   }
   var rMarks = robots.map(function (info, r) {
     var rp = Math.max(6, info.radius * L.scale);
     var g = el("g", { "class": "robot-marker", "data-robot": r }, gRobots), inner = el("g", {}, g);
-    if (info.ground) ugv(inner, rp); else uav(inner, rp);
+    var style = cfg.type_styles[typeIndex(r)];
+    if (info.ground) ugv(inner, rp, style); else uav(inner, rp, style);
     var size = Math.min(13, Math.max(8, 0.24 * L.scale));
     var label = el("text", { "font-size": size, "text-anchor": "middle", fill: "#111", stroke: "white", "stroke-width": 3,
                              "paint-order": "stroke" }, gLabels);
@@ -202,7 +214,8 @@ const char* replay_template() {
       var m = rMarks[r], x = X(s.x), y = Y(s.y);
       m.g.setAttribute("transform", "translate(" + x + " " + y + ")");
       m.inner.setAttribute("transform", "rotate(" + (-s.h * 180 / Math.PI) + ")");
-      var label = "R" + r + " " + maName(r, s.ma) + (s.carrying >= 0 ? " [v" + s.carrying + "]" : "");
+      var label = "R" + r + " " + maName(r, s.ma) + (s.load.length ? " [" + loadText(s.load) + "]" : "");
+      m.g.setAttribute("data-carried", s.load.length);
       m.label.textContent = label;
       m.label.setAttribute("x", x); m.label.setAttribute("y", y + m.rp + m.size + 1);
       m.title.textContent = "R" + r + " (" + robots[r].type + "): " + label;

@@ -62,24 +62,67 @@ void text(std::ostringstream& o, double x, double y, double size, const std::str
     << ">" << xml_escape(s) << "</text>\n";
 }
 
-// The shapes of a UGV (an arrow pointing along +x) and a UAV (a quadrotor), centred at the
-// origin with radius r pixels, in SVG coordinates.
-void ugv_shape(std::ostringstream& o, double r) {
+// The shapes of a ground robot (an arrow pointing along +x) and an aerial one (a quadrotor),
+// centred at the origin with radius r pixels, in SVG coordinates, in the colours of its type.
+void ugv_shape(std::ostringstream& o, double r, const RobotStyle& c) {
   o << "<polygon points=\"" << num(-r) << "," << num(-0.8 * r) << " " << num(0.55 * r) << "," << num(-0.8 * r) << " "
     << num(1.45 * r) << ",0 " << num(0.55 * r) << "," << num(0.8 * r) << " " << num(-r) << "," << num(0.8 * r)
-    << "\" fill=\"" << kUgvFill << "\" stroke=\"" << kUgvStroke << "\" stroke-width=\"1.5\" stroke-linejoin=\"round\"/>\n";
+    << "\" fill=\"" << c.fill << "\" stroke=\"" << c.stroke << "\" stroke-width=\"1.5\" stroke-linejoin=\"round\"/>\n";
 }
 
-void uav_shape(std::ostringstream& o, double r) {
+void uav_shape(std::ostringstream& o, double r, const RobotStyle& c) {
   const double a = 0.75 * r, rotor = 0.45 * r;
-  o << "<g fill=\"" << kUavFill << "\" fill-opacity=\"0.35\" stroke=\"" << kUavStroke << "\" stroke-width=\"1.2\">\n";
+  o << "<g fill=\"" << c.fill << "\" fill-opacity=\"0.35\" stroke=\"" << c.stroke << "\" stroke-width=\"1.2\">\n";
   for (const double dx : {-a, a})
     for (const double dy : {-a, a})
       o << "<line x1=\"0\" y1=\"0\" x2=\"" << num(dx) << "\" y2=\"" << num(dy) << "\"/><circle cx=\"" << num(dx)
         << "\" cy=\"" << num(dy) << "\" r=\"" << num(rotor) << "\"/>\n";
-  o << "</g>\n<circle cx=\"0\" cy=\"0\" r=\"" << num(0.38 * r) << "\" fill=\"" << kUavFill << "\" stroke=\"" << kUavStroke
+  o << "</g>\n<circle cx=\"0\" cy=\"0\" r=\"" << num(0.38 * r) << "\" fill=\"" << c.fill << "\" stroke=\"" << c.stroke
     << "\" stroke-width=\"1.2\"/>\n<line x1=\"0\" y1=\"0\" x2=\"" << num(1.5 * r)
-    << "\" y2=\"0\" stroke=\"" << kUavStroke << "\" stroke-width=\"2\" stroke-linecap=\"round\"/>\n";
+    << "\" y2=\"0\" stroke=\"" << c.stroke << "\" stroke-width=\"2\" stroke-linecap=\"round\"/>\n";
+}
+
+void robot_shape(std::ostringstream& o, bool ground, double r, const RobotStyle& c) {
+  if (ground)
+    ugv_shape(o, r, c);
+  else
+    uav_shape(o, r, c);
+}
+
+// The legend's entry of a robot type: "name (ground, arrow = heading, carries 2)".
+std::string type_label(const RobotTypeInfo& t) {
+  std::string s = t.name + " (" + (t.ground ? "ground, arrow = heading" : "aerial, quadrotor");
+  if (t.carry_capacity > 0) s += ", carries " + std::to_string(t.carry_capacity);
+  return s + ")";
+}
+
+// The legend's robot types, wrapped into rows that fit `width` pixels: the x of each entry
+// (from the row start) and its row.
+struct LegendSlot {
+  double x = 0;
+  int row = 0;
+};
+std::vector<LegendSlot> type_slots(const Trace& tr, double width) {
+  std::vector<LegendSlot> out;
+  double x = 0;
+  int row = 0;
+  for (const RobotTypeInfo& t : tr.robot_types) {
+    const double w = 40 + 7.0 * static_cast<double>(type_label(t).size());
+    if (x > 0 && x + w > width) {
+      x = 0;
+      ++row;
+    }
+    out.push_back({x, row});
+    x += w;
+  }
+  return out;
+}
+
+// "v0" or "v0, v3": the victims a robot carries.
+std::string carried_list(const RobotState& s) {
+  std::string out;
+  for (const int v : s.carried) out += (out.empty() ? "v" : ", v") + std::to_string(v);
+  return out;
 }
 
 double robot_radius_px(const RobotInfo& r, const SvgLayout& L) { return std::max(6.0, r.radius * L.scale); }
@@ -143,6 +186,29 @@ const char* health_class_colour(HealthClass c) {
   return "#888888";
 }
 
+std::vector<RobotStyle> robot_type_styles(const Trace& tr) {
+  // The first ground type keeps the UGV's blue and the first aerial type the UAV's purple;
+  // every further type takes the next colour of its own.
+  static const RobotStyle more[] = {{"#2ca02c", "#145214"}, {"#d35400", "#7a3000"}, {"#c0392b", "#641e16"},
+                                    {"#16a085", "#0b5345"}, {"#b7950b", "#5e4c05"}, {"#7f8c8d", "#3d4444"},
+                                    {"#e377c2", "#7a2a5e"}, {"#17becf", "#0a5e66"}};
+  std::vector<RobotStyle> out;
+  bool ground_used = false, air_used = false;
+  std::size_t next = 0;
+  for (const RobotTypeInfo& t : tr.robot_types) {
+    if (t.ground && !ground_used) {
+      out.push_back({kUgvFill, kUgvStroke});
+      ground_used = true;
+    } else if (!t.ground && !air_used) {
+      out.push_back({kUavFill, kUavStroke});
+      air_used = true;
+    } else {
+      out.push_back(more[next++ % std::size(more)]);
+    }
+  }
+  return out;
+}
+
 SvgLayout layout_for(const Trace& tr) {
   SvgLayout L;
   const double w = tr.world.x1 - tr.world.x0, h = tr.world.y1 - tr.world.y0;
@@ -153,6 +219,9 @@ SvgLayout layout_for(const Trace& tr) {
   L.world_width_px = w * L.scale;
   L.world_height_px = h * L.scale;
   L.right = std::max(30.0, 760.0 - L.world_width_px);  // room for the legend on small worlds
+  const std::vector<LegendSlot> slots = type_slots(tr, L.left + L.world_width_px + L.right - L.left - 52 - 10);
+  L.legend_type_rows = slots.empty() ? 1 : slots.back().row + 1;
+  L.bottom += 30 * L.legend_type_rows;  // health, robot types, sites, the note
   return L;
 }
 
@@ -222,20 +291,23 @@ std::string render_legend(const Trace& tr, const SvgLayout& L) {
     text(o, x + 2 * vr + 5, y0 + 4, 12, it.label);
     x += 2 * vr + 26 + 7.2 * static_cast<double>(it.label.size());
   }
-  const double y1 = y0 + 30;
+  // Every robot type by name, with its own marker.
+  double y1 = y0 + 30;
   x = L.left;
   text(o, x, y1 + 4, 12, "robots:", " font-weight=\"bold\"");
-  x += 52;
-  o << "<g transform=\"translate(" << num(x + 10) << " " << num(y1) << ")\">\n";
-  ugv_shape(o, 8);
-  o << "</g>\n";
-  text(o, x + 26, y1 + 4, 12, "UGV (arrow = heading)");
-  x += 200;
-  o << "<g transform=\"translate(" << num(x + 10) << " " << num(y1) << ")\">\n";
-  uav_shape(o, 9);
-  o << "</g>\n";
-  text(o, x + 28, y1 + 4, 12, "UAV (quadrotor)");
-  x += 150;
+  const std::vector<RobotStyle> styles = robot_type_styles(tr);
+  const std::vector<LegendSlot> slots = type_slots(tr, L.width() - L.left - 52 - 10);
+  for (std::size_t i = 0; i < tr.robot_types.size(); ++i) {
+    const RobotTypeInfo& t = tr.robot_types[i];
+    const double tx = L.left + 52 + slots[i].x, ty = y1 + 30 * slots[i].row;
+    o << "<g class=\"legend-type\" data-type=\"" << xml_escape(t.name) << "\" transform=\"translate(" << num(tx + 10)
+      << " " << num(ty) << ")\">\n";
+    robot_shape(o, t.ground, t.ground ? 8 : 9, styles[i]);
+    o << "</g>\n";
+    text(o, tx + 28, ty + 4, 12, type_label(t));
+  }
+  y1 += 30 * L.legend_type_rows;
+  x = L.left + 52;
   auto swatch = [&](const char* fill, const char* stroke, const std::string& dash, const std::string& label) {
     o << "<rect x=\"" << num(x) << "\" y=\"" << num(y1 - 7) << "\" width=\"22\" height=\"14\" fill=\"" << fill
       << "\" stroke=\"" << stroke << "\" stroke-width=\"1.5\"" << dash << "/>\n";
@@ -246,7 +318,7 @@ std::string render_legend(const Trace& tr, const SvgLayout& L) {
   swatch(kSiteFill, kSiteStroke, "", "victim site");
   swatch(kWallFill, "#222222", "", "wall (blocks UGVs)");
   text(o, L.left + 52, y1 + 26, 11,
-       "vN = victim N; a small dot on a robot = the victim it carries; RN label = robot N and its macro-action",
+       "vN = victim N; small dots on a robot = the victims it carries; RN label = robot N and its macro-action",
        " fill=\"#555555\"");
   o << "</g>\n";
   return o.str();
@@ -272,21 +344,19 @@ std::string render_frame(const Trace& tr, const Frame& f, const SvgLayout& L) {
   for (std::size_t v = 0; v < f.victims.size(); ++v)
     if (f.victims[v].carrier < 0) victim(v, vr);
   o << "</g>\n<g id=\"robots\">\n";
+  const std::vector<RobotStyle> styles = robot_type_styles(tr);
   for (std::size_t r = 0; r < f.robots.size(); ++r) {
     const RobotInfo& info = tr.robots[r];
     const RobotState& s = f.robots[r];
     const double rp = robot_radius_px(info, L);
     const double deg = -s.heading * 180.0 / std::numbers::pi;
     o << "<g class=\"robot\" data-robot=\"" << r << "\" data-type=\"" << xml_escape(info.type) << "\" data-ground=\""
-      << (info.ground ? "true" : "false") << "\" data-carrying=\"" << s.carrying << "\" transform=\"translate("
-      << num(L.x(s.x)) << " " << num(L.y(s.y)) << ")\">\n<title>"
+      << (info.ground ? "true" : "false") << "\" data-carrying=\"" << s.carrying << "\" data-carried=\""
+      << s.carried.size() << "\" transform=\"translate(" << num(L.x(s.x)) << " " << num(L.y(s.y)) << ")\">\n<title>"
       << xml_escape(cat("R", r, " (", info.type, "): ", macro_action_label(tr, r, s.macro_action),
-                        s.carrying >= 0 ? cat(", carrying v", s.carrying) : std::string()))
+                        s.carried.empty() ? std::string() : cat(", carrying ", carried_list(s))))
       << "</title>\n<g transform=\"rotate(" << num(deg) << ")\">\n";
-    if (info.ground)
-      ugv_shape(o, rp);
-    else
-      uav_shape(o, rp);
+    robot_shape(o, info.ground, rp, styles[static_cast<std::size_t>(info.type_index)]);
     o << "</g>\n</g>\n";
   }
   o << "</g>\n<g id=\"carried\">\n";
@@ -297,7 +367,7 @@ std::string render_frame(const Trace& tr, const Frame& f, const SvgLayout& L) {
     const RobotState& s = f.robots[r];
     const double rp = robot_radius_px(tr.robots[r], L);
     std::string label = cat("R", r, " ", macro_action_label(tr, r, s.macro_action));
-    if (s.carrying >= 0) label += cat(" [v", s.carrying, "]");
+    if (!s.carried.empty()) label += cat(" [", carried_list(s), "]");
     const double size = std::clamp(0.24 * L.scale, 8.0, 13.0);
     text(o, L.x(s.x), L.y(s.y) + rp + size + 1, size, label,
          " text-anchor=\"middle\" fill=\"#111111\" stroke=\"white\" stroke-width=\"3\" paint-order=\"stroke\"");

@@ -188,7 +188,19 @@ void read_steps(const JsonObject& root, Trace& tr) {
       st.x = f.number("x");
       st.y = f.number("y");
       st.heading = f.number("heading");
-      st.carrying = static_cast<int>(f.integer("carrying", -1, static_cast<std::int64_t>(n_victims) - 1));
+      const auto last_victim = static_cast<std::int64_t>(n_victims) - 1;
+      if (f.value("carrying").is_array()) {  // a type that carries several: every one
+        const engine::JsonArray list = f.array("carrying", 0, n_victims);
+        for (std::size_t k = 0; k < list.size(); ++k) {
+          const int v = static_cast<int>(list.integer(k, 0, last_victim));
+          if (st.carries(v)) list.fail(k, "expected a victim not listed twice, got " + std::to_string(v));
+          st.carried.push_back(v);
+        }
+        st.carrying = st.carried.empty() ? -1 : st.carried.front();
+      } else {
+        st.carrying = static_cast<int>(f.integer("carrying", -1, last_victim));
+        if (st.carrying >= 0) st.carried.push_back(st.carrying);
+      }
       const auto n_ma = static_cast<std::int64_t>(tr.robot_types[static_cast<std::size_t>(tr.robots[r].type_index)].macro_actions.size());
       st.macro_action = static_cast<int>(f.integer("macro_action", -1, n_ma - 1));
       step.robots.push_back(st);
@@ -319,15 +331,19 @@ Frame frame_at(const Trace& tr, double t) {
       // Carried now: with its carrier; otherwise where it was last carried, if ever.
       bool placed = false;
       for (std::size_t r = 0; r < a.robots.size() && !placed; ++r) {
-        if (a.robots[r].carrying != static_cast<int>(v)) continue;
+        const std::vector<int>& load = a.robots[r].carried;
+        const auto k = std::find(load.begin(), load.end(), static_cast<int>(v)) - load.begin();
+        if (k == static_cast<std::ptrdiff_t>(load.size())) continue;
         vf.carrier = static_cast<int>(r);
-        vf.x = f.robots[r].x;
+        // Side by side across the robot when it carries several (0.3 m apart).
+        const double offset = 0.3 * (static_cast<double>(k) - 0.5 * static_cast<double>(load.size() - 1));
+        vf.x = f.robots[r].x + offset;
         vf.y = f.robots[r].y;
         placed = true;
       }
       for (std::size_t s = f.step + 1; s-- > 0 && !placed;) {
         for (const RobotState& rs : tr.steps[s].robots) {
-          if (rs.carrying != static_cast<int>(v)) continue;
+          if (!rs.carries(static_cast<int>(v))) continue;
           vf.x = rs.x;
           vf.y = rs.y;
           placed = true;

@@ -9,6 +9,7 @@
 // interpolated between that step and the next one (heading along the shorter arc); health is
 // exact at T (initial_health - decay_rate * T, 1 once delivered, 0 once dead or past its
 // death time).
+#include <algorithm>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -59,7 +60,9 @@ const char* status_name(VictimStatus s);
 
 struct RobotState {
   double x = 0, y = 0, heading = 0;
-  int carrying = -1;      // victim index or -1
+  int carrying = -1;      // victim index or -1: the first it carries
+  std::vector<int> carried;  // every victim it carries (the trace's list for a type carrying several)
+  bool carries(int v) const { return std::find(carried.begin(), carried.end(), v) != carried.end(); }
   int macro_action = -1;  // index into its type's macro_actions, -1 before the first decision
 };
 

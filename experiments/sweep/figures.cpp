@@ -190,6 +190,15 @@ std::string figure_script(const FigureSpec& spec, const std::string& metric, con
     const double lo = log_x ? xmin / 1.25 : xmin - 0.05 * (xmax - xmin + 1), hi = log_x ? xmax * 1.25 : xmax + 0.05 * (xmax - xmin + 1);
     gp << "set xrange [" << lo << ":" << hi << "]\n";
   }
+  // Ticks at the axis's grid values, and only there (a log axis would label powers of 2).
+  std::set<double> grid;
+  for (const auto& [name, points] : series.points)
+    for (const auto& [xv, ms] : points) grid.insert(xv);
+  if (!grid.empty()) {
+    gp << "set xtics (";
+    for (auto it = grid.begin(); it != grid.end(); ++it) gp << (it == grid.begin() ? "" : ", ") << *it;
+    gp << ")\n";
+  }
   const std::vector<std::string> plots = plot_clauses(series, x, metric, stem, references);
   if (plots.empty()) throw std::runtime_error("draw_figure: nothing to plot");
   std::string plot_cmd = "plot ";

@@ -189,7 +189,7 @@ void check_sweep_memory(const SweepConfig& config, const models::Scenario& scena
   std::vector<learning::AgentSpec> agents;
   const models::Simulator probe(scenario);
   for (int r = 0; r < probe.robot_count(); ++r)
-    agents.push_back({probe.type_name(r), probe.observation_count(), probe.macro_action_count(r)});
+    agents.push_back({probe.type_name(r), probe.observation_count(r), probe.macro_action_count(r)});
   int q = 1, m = 1;
   for (int x : config.grid.Q) q = std::max(q, x);
   for (int x : config.grid.M) m = std::max(m, x);

@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "engine/json_input.hpp"
+#include "experiments/scenario_files.hpp"
 
 namespace experiments {
 
@@ -222,7 +223,11 @@ SweepConfig parse_sweep_config(const nlohmann::json& json, const std::string& fi
   return c;
 }
 
-SweepConfig load_sweep_config(const std::string& file) { return parse_sweep_config(engine::read_json_file(file), file); }
+SweepConfig load_sweep_config(const std::string& file) {
+  SweepConfig c = parse_sweep_config(engine::read_json_file(file), file);
+  c.scenario_file = resolve_config_path(file, "scenario", c.scenario, true);
+  return c;
+}
 
 bool operator<(const CellKey& a, const CellKey& b) {
   return std::tie(a.rho, a.K, a.Q, a.M, a.algorithm, a.repetition) <

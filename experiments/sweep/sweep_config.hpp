@@ -88,7 +88,12 @@ struct SweepConfig {
   std::string file;  // where it was read from
   std::string name;
   std::string description;
-  std::string scenario;    // scenario JSON path (relative paths: to the working directory)
+  std::string scenario;    // scenario JSON path as written (the stored config keeps it)
+  // Where load_sweep_config found it: relative to the config file's folder or a folder above
+  // it, or a built-in scenario (experiments/scenario_files.hpp). Empty after
+  // parse_sweep_config alone: `scenario` is then used as it is.
+  std::string scenario_file;
+  const std::string& scenario_path() const { return scenario_file.empty() ? scenario : scenario_file; }
   std::string output_dir;  // results/<name> by default
   SweepGrid grid;
   std::vector<Algorithm> algorithms;

@@ -185,8 +185,8 @@ std::vector<std::string> sweep_output_files(const SweepConfig& config) {
 SweepContext::SweepContext(const SweepConfig& config, unsigned threads, std::size_t shared_runs,
                            std::size_t shared_run_bytes)
     : config_(config),
-      scenario_(models::load_scenario(config.scenario)),
-      hash_(experiments::scenario_hash(config.scenario)),
+      scenario_(models::load_scenario(config.scenario_path())),
+      hash_(experiments::scenario_hash(config.scenario_path())),
       pool_(std::max(1u, threads)),
       cache_(std::make_unique<DataCache>(config_, scenario_, hash_, pool_)),
       shared_(std::make_unique<SharedRuns>(shared_runs, shared_run_bytes, pool_)) {

@@ -10,7 +10,7 @@ namespace {
 
 class GoToSite final : public MacroActionKind {
  public:
-  GoToSite() : MacroActionKind("go_to_site") {}
+  GoToSite() : MacroActionKind("go_to_site", "site") {}
   std::string label(int site) const override { return "GoToSite(" + std::to_string(site) + ")"; }
   bool initiable(const Observation& o, const RobotType&, int site) const override { return site != o.location; }
   void start(MacroActionContext& c) const override {
@@ -24,9 +24,9 @@ class GoToMuster final : public MacroActionKind {
  public:
   GoToMuster() : MacroActionKind("go_to_muster") {}
   std::string label(int) const override { return "GoToMuster"; }
-  // Carriers only while holding; others whenever not at the muster.
+  // Carriers only while holding (one or more); others whenever not at the muster.
   bool initiable(const Observation& o, const RobotType& type, int) const override {
-    return type.traits().carry_capacity > 0 ? o.self_state == 1 : o.location != 0;
+    return type.traits().carry_capacity > 0 ? o.self_state >= 1 : o.location != 0;
   }
   void start(MacroActionContext& c) const override {
     c.move_to_site(0);

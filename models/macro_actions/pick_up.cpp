@@ -18,9 +18,10 @@ class PickUp final : public MacroActionKind {
  public:
   PickUp() : MacroActionKind("pick_up") {}
   std::string label(int) const override { return "PickUp"; }
-  // Carriers, not holding, at a victim site whose observed state is 1 or 2.
+  // Carriers holding fewer than their capacity (so: not holding, for the paper's UGV), at a
+  // victim site whose observed state is 1 or 2.
   bool initiable(const Observation& o, const RobotType& type, int) const override {
-    return type.traits().carry_capacity > 0 && o.self_state == 0 && o.location != 0 && o.location_state >= 1;
+    return o.self_state < type.traits().carry_capacity && o.location != 0 && o.location_state >= 1;
   }
   void start(MacroActionContext& c) const override {
     c.state().site = c.observation().location;

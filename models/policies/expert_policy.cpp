@@ -12,6 +12,9 @@ ExpertPolicy::ExpertPolicy(const Scenario& s) : sites_(s.site_count()) {
     const RobotType& type = s.robot_type(r);
     RobotPlan plan;
     plan.carrier = type.traits().carry_capacity > 0;
+    plan.capacity = type.traits().carry_capacity;
+    plan.self_states = type.self_state_count();
+    plan.partly_loaded = type.traits().expert_when_partly_loaded;
     const int k = plan.carrier ? carriers++ : others++;
     const int victim_sites = sites_ - 1;
     for (int j = 0; j < victim_sites; ++j) plan.patrol.push_back(1 + (k + j) % victim_sites);
@@ -22,7 +25,7 @@ ExpertPolicy::ExpertPolicy(const Scenario& s) : sites_(s.site_count()) {
     for (std::size_t m = 0; m < mas.size(); ++m) {
       if (mas[m].is("go_to_muster")) plan.go_to_muster = static_cast<int>(m);
       else if (mas[m].is("pick_up")) plan.pick_up = static_cast<int>(m);
-      else if (mas[m].is("go_to_site")) plan.go_to_site[static_cast<std::size_t>(mas[m].site)] = static_cast<int>(m);
+      else if (mas[m].is("go_to_site")) plan.go_to_site[static_cast<std::size_t>(mas[m].parameter)] = static_cast<int>(m);
     }
     plans_.push_back(std::move(plan));
   }
@@ -43,11 +46,16 @@ int ExpertPolicy::next_patrol(const RobotPlan& plan, int last, int location, std
 
 int ExpertPolicy::recommend(const DecisionContext& c) const {
   const RobotPlan& plan = plans_[static_cast<std::size_t>(c.robot)];
-  const Observation o = decode_observation(c.observation, sites_);
+  const Observation o = decode_observation(c.observation, sites_, plan.self_states);
   auto ok = [&](int m) { return m >= 0 && c.valid[static_cast<std::size_t>(m)]; };
   if (plan.carrier) {
-    if (o.self_state == 1 && ok(plan.go_to_muster)) return plan.go_to_muster;
-    if (o.location != 0 && o.location_state >= 1 && ok(plan.pick_up)) return plan.pick_up;
+    // Partly loaded (holding some, fewer than its capacity): the type's rule.
+    const bool at_victims = o.location != 0 && o.location_state >= 1;
+    if (o.self_state >= 1 && o.self_state < plan.capacity && plan.partly_loaded == PartialLoadRule::pick_up_here &&
+        at_victims && ok(plan.pick_up))
+      return plan.pick_up;
+    if (o.self_state >= 1 && ok(plan.go_to_muster)) return plan.go_to_muster;
+    if (at_victims && ok(plan.pick_up)) return plan.pick_up;
     if (o.second_location_state >= 1 && o.second_location != o.location && o.second_location != 0) {
       const int m = plan.go_to_site[static_cast<std::size_t>(o.second_location)];
       if (ok(m)) return m;
@@ -64,7 +72,7 @@ void ExpertPolicy::commit(int robot, int macro_action) {
   const RobotPlan& plan = plans_[static_cast<std::size_t>(robot)];
   const MacroAction& a = plan.macro_actions[static_cast<std::size_t>(macro_action)];
   if (!a.is("go_to_site")) return;
-  const auto it = std::find(plan.patrol.begin(), plan.patrol.end(), a.site);
+  const auto it = std::find(plan.patrol.begin(), plan.patrol.end(), a.parameter);
   if (it != plan.patrol.end()) last_patrol_[static_cast<std::size_t>(robot)] = static_cast<int>(it - plan.patrol.begin());
 }
 

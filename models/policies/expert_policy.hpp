@@ -1,6 +1,8 @@
 #pragma once
 // The hand-coded expert of the spec (deterministic, probability 1):
-//  carrier (UGV): holding -> GoToMuster; at a victim site whose state >= 1 -> PickUp;
+//  carrier (UGV): holding -> GoToMuster (a carrier holding fewer than its capacity follows its
+//    type's PartialLoadRule first: by default PickUp again at a victim site whose state >= 1);
+//    at a victim site whose state >= 1 -> PickUp;
 //    second location state >= 1 at another victim site -> GoToSite(second location);
 //    else the next site of its own patrol order (the k-th carrier starts at victim site k+1
 //    and cycles through the victim sites).
@@ -31,6 +33,8 @@ class ExpertPolicy final : public Policy {
  private:
   struct RobotPlan {
     bool carrier = false;
+    int capacity = 0, self_states = 2;
+    PartialLoadRule partly_loaded = PartialLoadRule::pick_up_here;
     std::vector<int> patrol;  // victim sites in patrol order
     int go_to_muster = -1, pick_up = -1;
     std::vector<int> go_to_site;  // by site: macro-action index, -1 when not offered

@@ -6,10 +6,7 @@
 
 namespace models {
 
-namespace {
-
-std::shared_ptr<const RobotType> make_uav_type(const std::string& name, const engine::JsonObject& p,
-                                               const TypeBuildContext& context) {
+UavParams read_uav_params(const engine::JsonObject& p) {
   UavParams u;
   RobotTraits& t = u.traits;
   t.ground = false;
@@ -26,10 +23,18 @@ std::shared_ptr<const RobotType> make_uav_type(const std::string& name, const en
   q.braking_acceleration = p.number("braking_acceleration", engine::Interval::positive(1e3));
   q.velocity_gain = p.number("velocity_gain", engine::Interval::positive(1e3));
   q.tilt_damping = p.number("tilt_damping", engine::Interval::non_negative(1e3));
-  p.finish();
   // Its speed bound for guard pruning: the commanded speed plus the overshoot the PD loop may
   // add; 1.5x is a generous envelope (the guards are only skipped when out of reach).
   t.max_speed = 1.5 * q.max_speed;
+  return u;
+}
+
+namespace {
+
+std::shared_ptr<const RobotType> make_uav_type(const std::string& name, const engine::JsonObject& p,
+                                               const TypeBuildContext& context) {
+  const UavParams u = read_uav_params(p);
+  p.finish();
   return std::make_shared<UavType>(name, u, context);
 }
 
@@ -38,7 +43,11 @@ const RobotTypeRegistrar registrar{"uav", &make_uav_type};
 }  // namespace
 
 UavType::UavType(const std::string& name, const UavParams& params, const TypeBuildContext& context)
-    : RobotType(name, "uav", params.traits, observer_macro_actions(context.site_count)), params_(params) {}
+    : UavType(name, "uav", params, context, observer_macro_actions(context.site_count)) {}
+
+UavType::UavType(const std::string& name, const std::string& model, const UavParams& params,
+                 const TypeBuildContext& /*context*/, std::vector<MacroAction> macro_actions)
+    : RobotType(name, model, params.traits, std::move(macro_actions)), params_(params) {}
 
 std::unique_ptr<RobotBody> UavType::make_body() const { return std::make_unique<UavBody>(*this); }
 

@@ -2,7 +2,9 @@
 // The UAV: a quadrotor linearised about hover (motion::NearHoverQuadrotor) flown to waypoints
 // by the cascaded PD controller (motion::waypoint_control). Flies over walls, collides with
 // nothing, cannot carry; over a site it sees where victims are but not their health.
-// Registered as model "uav".
+// Registered as model "uav". Reusable like the UGV (ugv.hpp): read_uav_params(), UavType's
+// second constructor and its body.
+#include "engine/json_input.hpp"
 #include "models/motion/quadrotor.hpp"
 #include "models/robot_type.hpp"
 
@@ -13,9 +15,18 @@ struct UavParams {
   motion::QuadrotorParams quadrotor;
 };
 
-class UavType final : public RobotType {
+// Reads every key of a "uav" robot_types entry but "model" (radius, senses_health,
+// control_period, max_speed, gravity, attitude_time_constant, max_tilt, position_gain,
+// braking_acceleration, velocity_gain, tilt_damping) without calling p.finish().
+UavParams read_uav_params(const engine::JsonObject& p);
+
+class UavType : public RobotType {
  public:
+  // The paper's UAV (model "uav"): the observer's macro-actions.
   UavType(const std::string& name, const UavParams& params, const TypeBuildContext& context);
+  // A type of model `model` on the UAV's dynamics and sensing, offering `macro_actions`.
+  UavType(const std::string& name, const std::string& model, const UavParams& params, const TypeBuildContext& context,
+          std::vector<MacroAction> macro_actions);
   const UavParams& params() const { return params_; }
   std::unique_ptr<RobotBody> make_body() const override;
 

@@ -4,10 +4,7 @@
 
 namespace models {
 
-namespace {
-
-std::shared_ptr<const RobotType> make_ugv_type(const std::string& name, const engine::JsonObject& p,
-                                               const TypeBuildContext& context) {
+UgvParams read_ugv_params(const engine::JsonObject& p) {
   UgvParams u;
   RobotTraits& t = u.traits;
   t.ground = true;
@@ -19,6 +16,10 @@ std::shared_ptr<const RobotType> make_ugv_type(const std::string& name, const en
   t.pickup_distance = p.number("pickup_distance", engine::Interval::positive(10.0));
   t.pickup_duration = p.number("pickup_duration", engine::Interval::non_negative(1e3));
   t.dropoff_duration = p.number("dropoff_duration", engine::Interval::non_negative(1e3));
+  if (p.has("expert_when_partly_loaded"))
+    t.expert_when_partly_loaded = p.choice("expert_when_partly_loaded", {"pick_up_here", "deliver"}) == "deliver"
+                                      ? PartialLoadRule::deliver
+                                      : PartialLoadRule::pick_up_here;
   u.speed_noise = p.number("speed_noise", engine::Interval{0.0, 1.0, false, true});
 
   motion::UgvNavigatorParams& n = u.navigator;
@@ -54,6 +55,14 @@ std::shared_ptr<const RobotType> make_ugv_type(const std::string& name, const en
     u.planner_resolution = o.number("resolution", engine::Interval::positive(10.0));
     o.finish();
   }
+  return u;
+}
+
+namespace {
+
+std::shared_ptr<const RobotType> make_ugv_type(const std::string& name, const engine::JsonObject& p,
+                                               const TypeBuildContext& context) {
+  const UgvParams u = read_ugv_params(p);
   p.finish();
   return std::make_shared<UgvType>(name, u, context);
 }
@@ -63,10 +72,13 @@ const RobotTypeRegistrar registrar{"ugv", &make_ugv_type};
 }  // namespace
 
 UgvType::UgvType(const std::string& name, const UgvParams& params, const TypeBuildContext& context)
-    : RobotType(name, "ugv", params.traits,
-                params.traits.carry_capacity > 0 ? carrier_macro_actions(context.site_count)
-                                                 : observer_macro_actions(context.site_count)),
-      params_(params) {
+    : UgvType(name, "ugv", params, context,
+              params.traits.carry_capacity > 0 ? carrier_macro_actions(context.site_count)
+                                               : observer_macro_actions(context.site_count)) {}
+
+UgvType::UgvType(const std::string& name, const std::string& model, const UgvParams& params,
+                 const TypeBuildContext& context, std::vector<MacroAction> macro_actions)
+    : RobotType(name, model, params.traits, std::move(macro_actions)), params_(params) {
   if (!context.walls.empty())
     planner_.emplace(context.world, context.walls, params.planner_clearance, params.planner_resolution);
 }

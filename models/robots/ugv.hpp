@@ -3,12 +3,18 @@
 // walls, ORCA among ground robots and walls, deterministic deadlock escape from the robot's
 // own stream, Dubins tracking). Carries victims; senses victims and their health at a site.
 // Registered as model "ugv".
+//
+// Reusable by a type of your own with the same dynamics: read_ugv_params() reads a "ugv"
+// entry's keys, UgvType's second constructor takes your model name and macro-actions, and
+// its make_body() gives the UGV's body (README, "Adding a robot type"). A variant with only
+// other numbers needs no code at all: a second robot_types entry with "model": "ugv".
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <memory>
 #include <optional>
 
+#include "engine/json_input.hpp"
 #include "models/motion/dubins_car.hpp"
 #include "models/motion/path_planner.hpp"
 #include "models/motion/ugv_navigator.hpp"
@@ -24,9 +30,22 @@ struct UgvParams {
   double planner_resolution = 0.1;
 };
 
-class UgvType final : public RobotType {
+// Reads every key of a "ugv" robot_types entry but "model" (radius, senses_health,
+// carry_capacity, control_period, max_speed, min_turning_radius, speed_noise,
+// pickup_distance, pickup_duration, dropoff_duration, orca, navigation, planner; optional
+// expert_when_partly_loaded) through the strict reader, without calling p.finish(): a type
+// built on the UGV reads its own keys from the same block, then calls p.finish().
+UgvParams read_ugv_params(const engine::JsonObject& p);
+
+class UgvType : public RobotType {
  public:
+  // The paper's UGV (model "ugv"): the carrier's macro-actions, or the observer's with
+  // carry_capacity 0.
   UgvType(const std::string& name, const UgvParams& params, const TypeBuildContext& context);
+  // A type of model `model` on the UGV's dynamics, sensing and path planning, offering
+  // `macro_actions` (in index order).
+  UgvType(const std::string& name, const std::string& model, const UgvParams& params, const TypeBuildContext& context,
+          std::vector<MacroAction> macro_actions);
   const UgvParams& params() const { return params_; }
   // nullptr in a world without walls (open space).
   const motion::PathPlanner* planner() const { return planner_ ? &*planner_ : nullptr; }

@@ -17,7 +17,8 @@ void Simulator::Impl::decide(int r) {
   RobotRuntime& rt = robot(r);
   const int here = sense_here(rt);
   Observation o;
-  o.self_state = rt.carrying.empty() ? 0 : 1;
+  // How many it carries (0/1 for a robot that carries at most one).
+  o.self_state = static_cast<int>(rt.carrying.size());
   // Outside every site (after a timeout, or a carried victim's death on the way): the site
   // it was last in.
   o.location = here >= 0 ? here : rt.last_site;
@@ -32,7 +33,7 @@ void Simulator::Impl::decide(int r) {
   }
   rt.knowledge.clear_fresh();
   rt.ma.observation = o;
-  const int index = encode_observation(o, scenario.site_count());
+  const int index = encode_observation(o, scenario.site_count(), rt.type->self_state_count());
   const int n = rt.type->macro_action_count();
   std::span<bool> mask(rt.mask.get(), static_cast<std::size_t>(n));
   rt.type->initiation_mask(o, mask);

@@ -17,7 +17,7 @@ void Simulator::Impl::start_macro_action(RobotRuntime& rt, int m) {
   const MacroAction& a = rt.type->macro_actions()[static_cast<std::size_t>(m)];
   rt.ma.macro_action = m;
   rt.ma.kind = a.kind;
-  rt.ma.parameter = a.site;
+  rt.ma.parameter = a.parameter;
   rt.ma.state = MacroActionState{};
   rt.ma.phase = Phase::stationary;  // running; the kind sets a goal or a wait
   const int r = rt.index;

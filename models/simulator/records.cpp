@@ -34,6 +34,7 @@ void Simulator::Impl::observer_step(bool control_tick) {
     s.input = rt.body->held_input();
     s.macro_action = rt.ma.macro_action;
     s.carrying = rt.carrying.empty() ? -1 : rt.carrying.front();
+    s.carried = rt.carrying;
     s.body = rt.body.get();
   }
   options.observer->step(now(), control_tick, snapshots, victims);

@@ -1,4 +1,4 @@
-# cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -P run_consumer.cmake
+# cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DREADME=... -P run_consumer.cmake
 file(REMOVE_RECURSE ${WORK_DIR})
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
@@ -7,10 +7,31 @@ function(run)
   endif()
   message(STATUS "${out}")
 endfunction()
+# The README's run-one-episode example ("Using macdec as a library"), exactly as printed: the
+# ```cpp block after the marker.
+file(READ ${README} readme)
+set(marker "<!-- consumer-snippet: one_episode.cpp -->")
+string(FIND "${readme}" "${marker}" at)
+if(at LESS 0)
+  message(FATAL_ERROR "${README}: no ${marker}")
+endif()
+string(SUBSTRING "${readme}" ${at} -1 rest)
+string(FIND "${rest}" "```cpp\n" open)
+string(FIND "${rest}" "\n```\n" close)
+if(open LESS 0 OR close LESS open)
+  message(FATAL_ERROR "${README}: no ```cpp block after ${marker}")
+endif()
+math(EXPR first "${open} + 7")
+math(EXPR length "${close} + 1 - ${first}")
+string(SUBSTRING "${rest}" ${first} ${length} snippet)
+file(WRITE ${WORK_DIR}/snippet/one_episode.cpp "${snippet}")
+
 run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${WORK_DIR}/prefix)
 run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build -DCMAKE_BUILD_TYPE=Release
-    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix)
+    -DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix -DSNIPPET=${WORK_DIR}/snippet/one_episode.cpp)
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/rover_demo)
+run(${WORK_DIR}/build/heavy_demo)
+run(${WORK_DIR}/build/one_episode ${WORK_DIR}/prefix/share/macdec/scenarios/sar.json)
 # The installed program finds the installed scenarios from any folder (share/macdec/scenarios).
 run(${WORK_DIR}/prefix/bin/macdec simulate -n 1 WORKING_DIRECTORY ${WORK_DIR})

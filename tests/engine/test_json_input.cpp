@@ -100,7 +100,8 @@ TEST_CASE("an unknown key is rejected by only() and by finish()", "[engine][json
   a.number("x");
   a.integer("n", 0, 5);
   a.has("s");  // asking is not reading
-  CHECK_THAT(error_of([&] { a.finish(); }).what(), Catch::Equals("c.json: a.b: unknown key"));
+  CHECK_THAT(error_of([&] { a.finish(); }).what(),
+             Catch::Equals("c.json: a.b: unknown key (known keys: \"x\", \"n\", \"s\")"));
 }
 
 TEST_CASE("an out-of-range value names the range and the value", "[engine][json_input]") {

@@ -19,6 +19,7 @@
 #include "models/scenario.hpp"
 #include "models/simulator.hpp"
 #include "models/trace.hpp"
+#include "tests/capacity_fixture.hpp"
 #include "tests/test_temp_dir.hpp"
 
 using namespace experiments::render;
@@ -193,6 +194,74 @@ TEST_CASE("the HTML replay embeds the trace and has the controls", "[render]") {
   CHECK(html.find("@import") == std::string::npos);
   CHECK(html.find("fetch(") == std::string::npos);
   CHECK(html.find("@@") == std::string::npos);
+}
+
+TEST_CASE("a capacity-2 robot's two victims are in the trace, on the robot in the SVG and the HTML", "[render][capacity]") {
+  const models::Scenario scenario = capacity_fixture::capacity_scenario();
+  models::Simulator sim(scenario);
+  capacity_fixture::Scripted policy(scenario, capacity_fixture::kTwoVictims);
+  models::TraceRecorder recorder;
+  models::RunOptions options;
+  options.observer = &recorder;
+  sim.run(3, 0, policy, options);
+  const json doc = recorder.document();
+  // The trace: the heavy robot's `carrying` is a list, [], [a], then [a, b], then [] again.
+  std::vector<std::size_t> sizes;
+  double both_at = -1;
+  for (const json& step : doc["steps"]) {
+    const json& c = step["robots"][0]["carrying"];
+    REQUIRE(c.is_array());
+    if (sizes.empty() || sizes.back() != c.size()) sizes.push_back(c.size());
+    if (c.size() == 2 && both_at < 0) both_at = step["t"].get<double>() + 0.05;
+  }
+  CHECK(sizes == std::vector<std::size_t>{0, 1, 2, 0});
+  REQUIRE(both_at > 0);
+
+  const Trace trace = parse_trace(doc, "capacity");
+  const Frame f = frame_at(trace, both_at);
+  REQUIRE(f.robots[0].carried.size() == 2);
+  const int a = f.robots[0].carried[0], b = f.robots[0].carried[1];
+  // Both with the robot, side by side (0.3 m apart), none left at its site.
+  for (const int v : {a, b}) {
+    CHECK(f.victims[static_cast<std::size_t>(v)].carrier == 0);
+    CHECK(f.victims[static_cast<std::size_t>(v)].status == VictimStatus::carried);
+    CHECK(f.victims[static_cast<std::size_t>(v)].y == Approx(f.robots[0].y));
+  }
+  CHECK(f.victims[static_cast<std::size_t>(a)].x == Approx(f.robots[0].x - 0.15));
+  CHECK(f.victims[static_cast<std::size_t>(b)].x == Approx(f.robots[0].x + 0.15));
+
+  const std::string svg = render_svg(trace, both_at);
+  CHECK(check_tags(svg) == "");
+  CHECK(svg.find("data-carrying=\"" + std::to_string(a) + "\" data-carried=\"2\"") != std::string::npos);
+  const std::string label = "[v" + std::to_string(a) + ", v" + std::to_string(b) + "]";
+  CHECK(svg.find(label + "</text>") != std::string::npos);
+  CHECK(svg.find("carrying v" + std::to_string(a) + ", v" + std::to_string(b)) != std::string::npos);
+  // Both drawn in the carried layer, none among the waiting victims.
+  const std::size_t carried = svg.find("<g id=\"carried\">"), labels = svg.find("<g id=\"robot-labels\">");
+  REQUIRE(carried != std::string::npos);
+  REQUIRE(labels != std::string::npos);
+  const std::string layer = svg.substr(carried, labels - carried);
+  CHECK(count(layer, "<circle class=\"victim\" ") == 2);
+  CHECK(count(layer, "data-status=\"carried\"") == 2);
+
+  // The legend: every type by name, each with a marker of its own colour.
+  std::set<std::string> fills;
+  for (const char* type : {"heavy", "ugv", "uav"}) {
+    const std::string tag = "<g class=\"legend-type\" data-type=\"" + std::string(type) + "\"";
+    const std::size_t at = svg.find(tag);
+    REQUIRE(at != std::string::npos);
+    const std::size_t fill = svg.find("fill=\"#", at);
+    fills.insert(svg.substr(fill + 6, 7));
+    CHECK(svg.find(">" + std::string(type) + " (", at) != std::string::npos);
+  }
+  CHECK(fills.size() == 3);
+  CHECK(svg.find(">heavy (ground, arrow = heading, carries 2)</text>") != std::string::npos);
+  CHECK(svg.find(">uav (aerial, quadrotor)</text>") != std::string::npos);
+
+  // The HTML replay: the same legend, and the types' colours for its markers.
+  const std::string html = render_html(trace);
+  CHECK(html.find("<g class=\"legend-type\" data-type=\"heavy\"") != std::string::npos);
+  CHECK(html.find("\"type_styles\":[") != std::string::npos);
 }
 
 TEST_CASE("bad traces are rejected with the field named", "[render]") {

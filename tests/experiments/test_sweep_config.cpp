@@ -172,3 +172,86 @@ TEST_CASE("sweep configs name iSEM's selection, the baseline, the restriction an
   bad([](json& b) { b["evaluation"] = {{"estimators", json::array({"eq1", "eq1"})}}; }, "evaluation.estimators");
   bad([](json& b) { b["evaluation"] = {{"estimators", json::array({"dr"})}}; }, "evaluation.estimators");
 }
+
+// ---- paths in a config: relative to the config file, never to the working folder ----
+
+#include <filesystem>
+#include <fstream>
+
+#include "experiments/dpomdp/dpomdp_sweep.hpp"
+#include "tests/test_temp_dir.hpp"
+
+namespace {
+
+std::string write_config(const std::filesystem::path& dir, const std::string& scenario) {
+  json j = minimal();
+  j["scenario"] = scenario;
+  const std::filesystem::path file = dir / "cfg.json";
+  std::ofstream(file) << j.dump();
+  return file.string();
+}
+
+std::string load_error(const std::string& file) {
+  try {
+    experiments::load_sweep_config(file);
+  } catch (const engine::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("a committed config finds its scenario whatever the working folder", "[sweep_config][paths]") {
+  const std::string source = MACDEC_SOURCE_DIR;
+  const auto c = experiments::load_sweep_config(source + "/configs/quick.json");
+  CHECK(c.scenario == "configs/scenarios/sar.json");  // as written: the stored config says so
+  CHECK(c.scenario_file == source + "/configs/scenarios/sar.json");  // found from the folder above configs/
+  CHECK(c.scenario_path() == c.scenario_file);
+  // The Dec-POMDP sweep's problem files the same way.
+  const auto d = experiments::dpomdp::load_sweep_config(source + "/configs/dpomdp.json");
+  REQUIRE(d.problems.size() == 3);
+  CHECK(d.problems[0].file == "configs/problems/dectiger.dpomdp");
+  CHECK(d.problems[0].path == source + "/configs/problems/dectiger.dpomdp");
+}
+
+TEST_CASE("a config's scenario is relative to the config file, nearest folder first", "[sweep_config][paths]") {
+  const std::filesystem::path dir = fresh_temp_dir("paths");
+  std::filesystem::create_directories(dir / "sub");
+  std::ofstream(dir / "sub" / "s.json") << "{}";
+  std::ofstream(dir / "s.json") << "{}";
+  // In the config's own folder.
+  CHECK(experiments::load_sweep_config(write_config(dir, "sub/s.json")).scenario_file == (dir / "sub" / "s.json").string());
+  // From a config in a subfolder: the folder above.
+  std::filesystem::create_directories(dir / "sub" / "cfgs");
+  CHECK(experiments::load_sweep_config(write_config(dir / "sub" / "cfgs", "s.json")).scenario_file ==
+        (dir / "sub" / "s.json").string());
+  // Absolute: as written.
+  CHECK(experiments::load_sweep_config(write_config(dir / "sub" / "cfgs", (dir / "s.json").string())).scenario_file ==
+        (dir / "s.json").string());
+  // A built-in name through $MACDEC_SCENARIO_DIR, as `simulate --scenario` takes it.
+  ::setenv("MACDEC_SCENARIO_DIR", (std::string(MACDEC_SOURCE_DIR) + "/configs/scenarios").c_str(), 1);
+  CHECK(experiments::load_sweep_config(write_config(dir, "sar-obstacles")).scenario_file ==
+        std::string(MACDEC_SOURCE_DIR) + "/configs/scenarios/sar-obstacles.json");
+  ::unsetenv("MACDEC_SCENARIO_DIR");
+}
+
+TEST_CASE("a config's missing scenario names the config, the field and where it looked", "[sweep_config][paths]") {
+  const std::filesystem::path dir = fresh_temp_dir("missing");
+  const std::string file = write_config(dir, "sar-heavy.json");
+  const std::string message = load_error(file);
+  CHECK_THAT(message, Catch::StartsWith(file + ": scenario: expected a scenario file (or a built-in scenario name), "
+                                               "relative to the config file's folder or a folder above it, got "
+                                               "\"sar-heavy.json\": not found; looked in " +
+                                        (dir / "sar-heavy.json").string() + ", " +
+                                        (dir.parent_path() / "sar-heavy.json").string() + ", "));
+  CHECK_THAT(message, Catch::Contains(", /sar-heavy.json"));
+  // Never the working folder: a file there is not found.
+  const auto cwd = std::filesystem::current_path();
+  const std::filesystem::path elsewhere = fresh_temp_dir("elsewhere");
+  std::ofstream(elsewhere / "only-here.json") << "{}";
+  std::filesystem::current_path(elsewhere);
+  const std::string error = load_error(write_config(dir, "only-here.json"));
+  std::filesystem::current_path(cwd);
+  CHECK_THAT(error, Catch::Contains("got \"only-here.json\": not found"));
+}

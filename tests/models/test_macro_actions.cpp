@@ -85,7 +85,7 @@ TEST_CASE("GoToSite ends inside the target site and the initiation sets hold at 
         REQUIRE(obs.location_state >= 1);
       } else {
         REQUIRE(m.is("go_to_site"));
-        REQUIRE(m.site != obs.location);
+        REQUIRE(m.parameter != obs.location);
       }
     }
     // Every arrival (a site entry) ends the macro-action at the same instant, as "arrived" or

@@ -157,3 +157,105 @@ TEST_CASE("registering a model or a macro-action twice is an error", "[models][r
                     std::logic_error);
   REQUIRE_THROWS_AS(make_macro_action("no_such_macro_action"), std::logic_error);
 }
+
+namespace {
+
+// The heavy robot of tests/consumer/heavy.cpp: the committed UGV's numbers with capacity 2 at
+// half speed, waiting 5 s with its own macro-action.
+nlohmann::json heavy_json() {
+  std::ifstream in(models_test::scenario_path("sar"));
+  nlohmann::json j = nlohmann::json::parse(in);
+  nlohmann::json h = j["robot_types"]["ugv"];
+  h["model"] = "heavy";
+  h["carry_capacity"] = 2;
+  h["max_speed"] = 0.5;
+  h["wait_seconds"] = 5;
+  j["robot_types"]["heavy"] = h;
+  j["robots"][0]["type"] = "heavy";
+  j["communication"]["ranges"].push_back({{"between", {"heavy", "ugv"}}, {"range", 3.0}});
+  j["communication"]["ranges"].push_back({{"between", {"heavy", "uav"}}, {"range", 6.0}});
+  return j;
+}
+
+// Robot 0 waits at every decision; the others follow the expert.
+class AlwaysWait final : public Policy {
+ public:
+  AlwaysWait(const Scenario& s, int wait) : expert_(s), wait_(wait) {}
+  void begin_episode(const EpisodeInfo& info) override { expert_.begin_episode(info); }
+  PolicyChoice decide(const DecisionContext& c) override {
+    if (c.robot == 0) return {wait_, 1.0};
+    return expert_.decide(c);
+  }
+
+ private:
+  ExpertPolicy expert_;
+  int wait_;
+};
+
+}  // namespace
+
+TEST_CASE("a UGV-based type from a short file: the UGV's reader and body, a wait of its own", "[models][registry]") {
+  const Scenario s = parse_scenario(heavy_json().dump(), "heavy.json");
+  const RobotType& heavy = s.robot_type(0);
+  REQUIRE(heavy.model() == "heavy");
+  REQUIRE(heavy.traits().carry_capacity == 2);
+  REQUIRE(heavy.traits().max_speed == 0.5);
+  REQUIRE(heavy.macro_action_count() == 8);  // the carrier's 7, then wait
+  const MacroAction& wait = heavy.macro_actions()[7];
+  REQUIRE(wait.is("wait"));
+  REQUIRE(wait.kind->parameter_name() == "seconds");
+  REQUIRE(wait.parameter == 5);
+  REQUIRE(macro_action_name(wait) == "wait(seconds=5)");
+  // The paper's kinds keep their labels and name their parameter.
+  REQUIRE(macro_action_name(heavy.macro_actions()[2]) == "GoToSite(1)");
+  REQUIRE(heavy.macro_actions()[2].kind->parameter_name() == "site");
+  REQUIRE(heavy.macro_actions()[2].parameter == 1);
+  // The UGV's body: a Dubins car state (x, y, heading).
+  REQUIRE(heavy.make_body()->system().dimension() == 3);
+
+  // A wait lasts its 5 s standing still and ends with the plain completion.
+  Simulator sim(s);
+  AlwaysWait policy(s, 7);
+  RunOptions o;
+  o.record_events = true;
+  const EpisodeResult r = sim.run(models_test::kRootSeed, 0, policy, o);
+  double started = -1.0;
+  int completed = 0;
+  for (const EventRecord& e : r.events) {
+    if (e.robot != 0) continue;
+    if (e.kind == EventKind::decision) started = e.time;
+    if (e.kind == EventKind::macro_action_end) {
+      REQUIRE(e.reason == static_cast<int>(EndReason::completed));
+      REQUIRE(e.time == Approx(started + 5.0).margin(1e-9));
+      ++completed;
+    }
+  }
+  REQUIRE(completed == static_cast<int>(r.summary.length / 5.0 + 1e-9));
+  REQUIRE(std::string(end_reason_name(EndReason::completed)) == "completed");
+}
+
+TEST_CASE("an unknown key of a robot type lists the known keys", "[models][registry][input]") {
+  nlohmann::json j = heavy_json();
+  j["robot_types"]["heavy"]["capacity"] = 2;
+  CHECK_THROWS_WITH(parse_scenario(j.dump(), "heavy.json"),
+                    "heavy.json: robot_types.heavy.capacity: unknown key (known keys: \"model\", \"radius\", "
+                    "\"senses_health\", \"carry_capacity\", \"control_period\", \"max_speed\", \"pickup_distance\", "
+                    "\"pickup_duration\", \"dropoff_duration\", \"expert_when_partly_loaded\", \"speed_noise\", "
+                    "\"min_turning_radius\", \"orca\", \"navigation\", \"planner\", \"wait_seconds\")");
+  j = heavy_json();
+  j["robot_types"]["ugv"]["orca"]["range"] = 1;
+  CHECK_THROWS_WITH(parse_scenario(j.dump(), "heavy.json"),
+                    "heavy.json: robot_types.ugv.orca.range: unknown key (known keys: \"neighbor_distance\", "
+                    "\"time_horizon\", \"obstacle_time_horizon\", \"margin\")");
+}
+
+TEST_CASE("a pair of robot types without a communication range is allowed, and warned about", "[models][registry]") {
+  nlohmann::json j = heavy_json();
+  j["communication"]["ranges"].erase(3);  // heavy-uav
+  const Scenario s = parse_scenario(j.dump(), "heavy.json");
+  REQUIRE(s.communication.range(s.type_index("heavy"), s.type_index("uav")) < 0.0);
+  REQUIRE(s.warnings == std::vector<std::string>{"heavy.json: communication.ranges: no range for the pair of types "
+                                                 "(heavy, uav), so their robots never communicate"});
+  // The committed scenario: one UAV, so the missing (uav, uav) pair is no pair of robots.
+  REQUIRE(parse_scenario(heavy_json().dump(), "heavy.json").warnings.empty());
+}
