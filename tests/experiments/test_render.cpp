@@ -246,13 +246,13 @@ TEST_CASE("a capacity-2 robot's two victims are in the trace, on the robot in th
 
   // The legend: every type by name, each with a marker of its own colour.
   std::set<std::string> fills;
-  for (const char* type : {"heavy", "ugv", "uav"}) {
-    const std::string tag = "<g class=\"legend-type\" data-type=\"" + std::string(type) + "\"";
+  for (const std::string type : {"heavy", "ugv", "uav"}) {
+    const std::string tag = std::string("<g class=\"legend-type\" data-type=\"").append(type).append("\"");
     const std::size_t at = svg.find(tag);
     REQUIRE(at != std::string::npos);
     const std::size_t fill = svg.find("fill=\"#", at);
     fills.insert(svg.substr(fill + 6, 7));
-    CHECK(svg.find(">" + std::string(type) + " (", at) != std::string::npos);
+    CHECK(svg.find(std::string(">").append(type).append(" ("), at) != std::string::npos);
   }
   CHECK(fills.size() == 3);
   CHECK(svg.find(">heavy (ground, arrow = heading, carries 2)</text>") != std::string::npos);

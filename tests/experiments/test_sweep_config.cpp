@@ -216,7 +216,7 @@ TEST_CASE("a committed config finds its scenario whatever the working folder", "
 }
 
 TEST_CASE("a config's scenario is relative to the config file, nearest folder first", "[sweep_config][paths]") {
-  const std::filesystem::path dir = fresh_temp_dir("paths");
+  const std::filesystem::path dir = test_support::fresh_temp_dir("paths");
   std::filesystem::create_directories(dir / "sub");
   std::ofstream(dir / "sub" / "s.json") << "{}";
   std::ofstream(dir / "s.json") << "{}";
@@ -237,7 +237,7 @@ TEST_CASE("a config's scenario is relative to the config file, nearest folder fi
 }
 
 TEST_CASE("a config's missing scenario names the config, the field and where it looked", "[sweep_config][paths]") {
-  const std::filesystem::path dir = fresh_temp_dir("missing");
+  const std::filesystem::path dir = test_support::fresh_temp_dir("missing");
   const std::string file = write_config(dir, "sar-heavy.json");
   const std::string message = load_error(file);
   CHECK_THAT(message, Catch::StartsWith(file + ": scenario: expected a scenario file (or a built-in scenario name), "
@@ -248,7 +248,7 @@ TEST_CASE("a config's missing scenario names the config, the field and where it 
   CHECK_THAT(message, Catch::Contains(", /sar-heavy.json"));
   // Never the working folder: a file there is not found.
   const auto cwd = std::filesystem::current_path();
-  const std::filesystem::path elsewhere = fresh_temp_dir("elsewhere");
+  const std::filesystem::path elsewhere = test_support::fresh_temp_dir("elsewhere");
   std::ofstream(elsewhere / "only-here.json") << "{}";
   std::filesystem::current_path(elsewhere);
   const std::string error = load_error(write_config(dir, "only-here.json"));
