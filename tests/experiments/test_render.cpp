@@ -205,7 +205,8 @@ TEST_CASE("a capacity-2 robot's two victims are in the trace, on the robot in th
   options.observer = &recorder;
   sim.run(3, 0, policy, options);
   const json doc = recorder.document();
-  // The trace: the heavy robot's `carrying` is a list, [], [a], then [a, b], then [] again.
+  // The trace: the heavy robot's `carrying` is a list, [], [a], then [a, b] (the episode ends
+  // with the drop-off that delivers both: no victim is left).
   std::vector<std::size_t> sizes;
   double both_at = -1;
   for (const json& step : doc["steps"]) {
@@ -214,7 +215,7 @@ TEST_CASE("a capacity-2 robot's two victims are in the trace, on the robot in th
     if (sizes.empty() || sizes.back() != c.size()) sizes.push_back(c.size());
     if (c.size() == 2 && both_at < 0) both_at = step["t"].get<double>() + 0.05;
   }
-  CHECK(sizes == std::vector<std::size_t>{0, 1, 2, 0});
+  CHECK(sizes == std::vector<std::size_t>{0, 1, 2});
   REQUIRE(both_at > 0);
 
   const Trace trace = parse_trace(doc, "capacity");

@@ -131,6 +131,9 @@ TEST_CASE("Dec-POMDP sweep config: wrong type, missing field, unknown key, out o
     experiments::dpomdp::load_sweep_config(file.string());
   };
   json good = json::parse(slurp(std::string(MACDEC_SOURCE_DIR) + "/configs/dpomdp.json"));
+  // Copied out of the repository: its problem files by absolute path (they are found relative
+  // to the config file, never to the working folder).
+  for (json& p : good["problems"]) p["file"] = std::string(MACDEC_SOURCE_DIR) + "/" + p["file"].get<std::string>();
   check_reader(read, good, file.string(), 0,
                four("", "seed", -4, "expected a non-negative integer, got -4", "seed", "repetitions", 1,
                     "expected an integer in [2, 1000], got 1"));
