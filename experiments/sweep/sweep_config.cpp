@@ -8,6 +8,7 @@
 
 #include "engine/json_input.hpp"
 #include "learning/learner_registry.hpp"
+#include "experiments/scenario_files.hpp"
 
 namespace experiments {
 
@@ -208,7 +209,11 @@ const learning::IsemLearnerSettings& SweepConfig::isem() const {
   return dynamic_cast<const learning::IsemLearnerSettings&>(settings_of(*learning::find_learner("isem")));
 }
 
-SweepConfig load_sweep_config(const std::string& file) { return parse_sweep_config(engine::read_json_file(file), file); }
+SweepConfig load_sweep_config(const std::string& file) {
+  SweepConfig c = parse_sweep_config(engine::read_json_file(file), file);
+  c.scenario_file = resolve_config_path(file, "scenario", c.scenario, true);
+  return c;
+}
 
 bool operator<(const CellKey& a, const CellKey& b) {
   return std::tie(a.rho, a.K, a.Q, a.M, a.algorithm, a.repetition) <

@@ -39,6 +39,7 @@ void Simulator::Impl::update_snapshots() {
     s.input = rt.body->held_input();
     s.macro_action = rt.ma.macro_action;
     s.carrying = rt.carrying.empty() ? -1 : rt.carrying.front();
+    s.carried = rt.carrying;
     s.body = rt.body.get();
   }
 }
