@@ -12,6 +12,7 @@ add_library(macdec_engine
   child_process.cpp
   text_file.cpp
   json_input.cpp
+  gnuplot_text.cpp
 )
 target_include_directories(macdec_engine PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/macdec>)
 target_link_libraries(macdec_engine

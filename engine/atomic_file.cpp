@@ -8,6 +8,7 @@
 #include <string>
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "engine/output_path.hpp"
@@ -36,8 +37,17 @@ void write_stream(const OutputTarget& t, std::string_view content) {
       throw OutputError(t.path.string() + ": cannot write to standard output (" + std::strerror(errno) + ")");
     return;
   }
-  const int fd = ::open(t.path.c_str(), O_WRONLY | O_CLOEXEC);  // never O_CREAT or O_TRUNC
+  // Never O_CREAT or O_TRUNC; O_NONBLOCK so that the open itself never waits (a terminal line),
+  // then blocking writes. Only character devices get here (classify_output refuses FIFOs).
+  const int fd = ::open(t.path.c_str(), O_WRONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) throw OutputError(t.path.string() + ": cannot open for writing (" + std::strerror(errno) + ")");
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISCHR(st.st_mode)) {
+    ::close(fd);
+    throw OutputError(t.path.string() + ": is no longer a character device; refusing to write into it");
+  }
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0) ::fcntl(fd, F_SETFL, flags & ~O_NONBLOCK);
   const bool ok = write_all(fd, content);
   const int err = errno;
   ::close(fd);
@@ -49,7 +59,7 @@ class Temporary {
  public:
   explicit Temporary(const fs::path& target) {
     static std::atomic<unsigned long> counter{0};
-    path_ = target.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+    path_ = temporary_path(target, std::to_string(counter++));
     slot_ = register_temp_file(path_);
   }
   ~Temporary() {
@@ -90,7 +100,8 @@ void prepare_folder(const fs::path& target) {
 
 }  // namespace
 
-void write_file_atomically(const fs::path& path, std::string_view content) {
+void write_file_atomically(const fs::path& path, std::string_view content, bool through_symlink) {
+  if (!through_symlink) refuse_symlink(path);
   const OutputTarget t = classify_output(path);
   if (t.kind != OutputKind::file) return write_stream(t, content);
   prepare_folder(t.resolved);

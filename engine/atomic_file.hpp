@@ -17,7 +17,9 @@ namespace engine {
 
 // Creates missing parent folders. Throws std::runtime_error (OutputError for a refused path)
 // naming the path on failure, after removing the temporary.
-void write_file_atomically(const std::filesystem::path& path, std::string_view content);
+// With through_symlink false (the files of an output folder), a path that is a symbolic link is
+// refused instead of written through.
+void write_file_atomically(const std::filesystem::path& path, std::string_view content, bool through_symlink = true);
 
 // Several outputs of one command that appear all together or not at all: commit() writes every
 // content to its temporary first and renames them only when all were written. A failure (or

@@ -1,6 +1,9 @@
 #include "engine/child_process.hpp"
 
 #include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <thread>
 #include <cstring>
 #include <stdexcept>
 
@@ -61,9 +64,27 @@ ChildResult run_child(const ChildProcess& child) {
   while (got < 0 && errno == EINTR);
   ::close(report[0]);
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  bool timed_out = false;
+  if (child.timeout_seconds > 0) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(child.timeout_seconds);
+    for (;;) {
+      const pid_t done = ::waitpid(pid, &status, WNOHANG);
+      if (done == pid || (done < 0 && errno != EINTR)) break;
+      if (std::chrono::steady_clock::now() >= deadline) {
+        ::kill(pid, SIGKILL);
+        timed_out = true;
+        while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+        }
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  } else {
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
   }
   ChildResult r;
+  r.timed_out = timed_out;
   if (got == static_cast<ssize_t>(sizeof failure)) {
     static const char* steps[] = {"cannot open /dev/null", "cannot open the output file", "cannot open the error file",
                                   "cannot change to the working directory", "cannot run the program"};

@@ -15,12 +15,14 @@ struct ChildProcess {
   std::filesystem::path working_directory;     // empty: the current one
   std::optional<std::filesystem::path> stdout_file, stderr_file;  // empty: inherited
   bool null_stdin = true;                      // standard input from /dev/null
+  double timeout_seconds = 0;                  // > 0: killed (SIGKILL) when still running after it
 };
 
 struct ChildResult {
   bool started = false;  // false: fork or exec failed (error says why)
   int exit_code = -1;    // the exit status when it exited normally
   int signal = 0;        // the signal that ended it, if any
+  bool timed_out = false;  // killed at timeout_seconds
   std::string error;
   bool ok() const { return started && signal == 0 && exit_code == 0; }
 };

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
+#include <map>
 #include <sstream>
 
 #include "engine/text_file.hpp"
@@ -13,11 +15,13 @@ using nlohmann::json;
 namespace {
 
 std::string error_text(const std::string& file, const std::string& path, const std::string& message, std::size_t line) {
-  std::string s = file;
+  // One line of bounded length, whatever the input held (a key of a megabyte, a newline in a
+  // file name).
+  std::string s = one_line(file, 4096);  // a whole path (PATH_MAX)
   if (line > 0) s += ":" + std::to_string(line);
   s += ": ";
-  if (!path.empty()) s += path + ": ";
-  return s + message;
+  if (!path.empty()) s += one_line(path, kMaxMessagePart) + ": ";
+  return s + one_line(message, 2 * kMaxMessagePart);
 }
 
 // The path of an error about a view: the root is named, never left blank.
@@ -114,6 +118,50 @@ void check_array(const json& v, std::size_t min_size, std::size_t max_size, Fail
 }
 
 }  // namespace
+
+std::string one_line(std::string_view text, std::size_t max_length) {
+  static const char hex[] = "0123456789abcdef";
+  std::string out;
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '\n') out += "\\n";
+    else if (c == '\t') out += "\\t";
+    else if (c < 0x20 || c == 0x7f) (out += "\\x") += {hex[c >> 4], hex[c & 15]};
+    else out += ch;
+    if (out.size() > max_length) break;
+  }
+  if (out.size() > max_length) {
+    out.resize(max_length > 3 ? max_length - 3 : 0);
+    // Not in the middle of a UTF-8 sequence.
+    while (!out.empty() && (static_cast<unsigned char>(out.back()) & 0xC0) == 0x80) out.pop_back();
+    if (!out.empty() && static_cast<unsigned char>(out.back()) >= 0xC0) out.pop_back();
+    out += "...";
+  }
+  return out;
+}
+
+std::string utf8_problem(std::string_view text) {
+  static const char hex[] = "0123456789ABCDEF";
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    std::size_t n = c < 0x80 ? 0 : (c & 0xE0) == 0xC0 ? 1 : (c & 0xF0) == 0xE0 ? 2 : (c & 0xF8) == 0xF0 ? 3 : 4;
+    bool ok = n < 4 && c != 0xC0 && c != 0xC1 && c <= 0xF4 && i + n < text.size();
+    for (std::size_t k = 1; ok && k <= n; ++k) ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+    if (ok && n > 0) {
+      // No overlong 3- and 4-byte forms, no surrogates, nothing past U+10FFFF.
+      const auto d = static_cast<unsigned char>(text[i + 1]);
+      if (c == 0xE0 && d < 0xA0) ok = false;
+      if (c == 0xED && d >= 0xA0) ok = false;
+      if (c == 0xF0 && d < 0x90) ok = false;
+      if (c == 0xF4 && d >= 0x90) ok = false;
+    }
+    if (!ok)
+      return std::string("an invalid UTF-8 byte 0x") + hex[c >> 4] + hex[c & 15] + " at index " + std::to_string(i);
+    i += n + 1;
+  }
+  return {};
+}
 
 InputError::InputError(std::string file, std::string path, std::string message, std::size_t line)
     : std::runtime_error(error_text(file, path, message, line)),
@@ -336,14 +384,49 @@ std::string JsonArray::item_path(std::size_t i) const { return join_index(path_,
 
 namespace {
 
-// Follows the keys and indices down to where a parse stops, to name the field.
-class Locator : public nlohmann::json_sax<json> {
+// A character iterator over the text that records how far the parser has read, so that events
+// (a key, a nesting level too deep) can be placed at a line and column.
+class TrackedIterator {
  public:
-  std::size_t position = 0;
-  std::string message;
+  using iterator_category = std::forward_iterator_tag;
+  using value_type = char;
+  using difference_type = std::ptrdiff_t;
+  using pointer = const char*;
+  using reference = const char&;
+  TrackedIterator() = default;
+  TrackedIterator(const char* p, const char** furthest) : p_(p), furthest_(furthest) {}
+  reference operator*() const { return *p_; }
+  TrackedIterator& operator++() {
+    *furthest_ = ++p_;
+    return *this;
+  }
+  TrackedIterator operator++(int) {
+    TrackedIterator t = *this;
+    ++*this;
+    return t;
+  }
+  bool operator==(const TrackedIterator& o) const { return p_ == o.p_; }
+  bool operator!=(const TrackedIterator& o) const { return p_ != o.p_; }
+
+ private:
+  const char* p_ = nullptr;
+  const char** furthest_ = nullptr;
+};
+
+// Builds the document like nlohmann's own DOM parser, and also: stops at the first level past
+// kMaxJsonDepth (so a file of a million '[' is refused at once, in linear time), refuses a key
+// that appears twice in one object, and follows the keys and indices down to where a parse
+// stops, to name the field.
+class StrictBuilder : public nlohmann::json_sax<json> {
+ public:
+  explicit StrictBuilder(const char* const* furthest) : furthest_(furthest) {}
+  json root;
+  std::size_t position = 0;  // where parsing stopped (a character offset)
+  std::string message;       // why; empty when it did not stop
+  std::size_t first_key_offset = 0;  // of a duplicate key: the offset of its first occurrence
   std::string field() const {
     std::string out;
-    for (const auto& f : stack_) {
+    for (const auto& f : frames_) {
       if (f.array)
         out = join_index(out, f.index);
       else if (!f.key.empty())
@@ -351,29 +434,31 @@ class Locator : public nlohmann::json_sax<json> {
     }
     return out;
   }
-  bool null() override { return element(); }
-  bool boolean(bool) override { return element(); }
-  bool number_integer(number_integer_t) override { return element(); }
-  bool number_unsigned(number_unsigned_t) override { return element(); }
-  bool number_float(number_float_t, const string_t&) override { return element(); }
-  bool string(string_t&) override { return element(); }
-  bool binary(binary_t&) override { return element(); }
-  bool start_object(std::size_t) override {
-    element();
-    stack_.push_back({false, 0, {}, true});
-    return true;
-  }
+  bool null() override { return value(nullptr); }
+  bool boolean(bool b) override { return value(b); }
+  bool number_integer(number_integer_t v) override { return value(v); }
+  bool number_unsigned(number_unsigned_t v) override { return value(v); }
+  bool number_float(number_float_t v, const string_t&) override { return value(v); }
+  bool string(string_t& s) override { return value(std::move(s)); }
+  bool binary(binary_t& b) override { return value(json::binary(std::move(b))); }
+  bool start_object(std::size_t) override { return open(json::value_t::object, false); }
   bool key(string_t& k) override {
-    if (!stack_.empty()) stack_.back().key = k;
+    Frame& f = frames_.back();
+    f.key = k;
+    const std::size_t at = offset();
+    const auto [it, fresh] = f.key_offsets.emplace(k, at);
+    if (!fresh) {
+      first_key_offset = it->second;
+      position = at;
+      message = "duplicate key \"" + k + "\"";
+      return false;
+    }
+    slot_ = &(*f.value)[k];
     return true;
   }
-  bool end_object() override { return end(); }
-  bool start_array(std::size_t) override {
-    element();
-    stack_.push_back({true, 0, {}, true});
-    return true;
-  }
-  bool end_array() override { return end(); }
+  bool end_object() override { return close(); }
+  bool start_array(std::size_t) override { return open(json::value_t::array, true); }
+  bool end_array() override { return close(); }
   bool parse_error(std::size_t pos, const std::string&, const nlohmann::detail::exception& ex) override {
     position = pos;
     message = ex.what();
@@ -385,40 +470,74 @@ class Locator : public nlohmann::json_sax<json> {
                     ? message.substr(colon + 2)
                     : message.substr(close == std::string::npos ? 0 : close + 2);
     }
-    element();  // the token that failed is the next element of an array
+    if (message.empty()) message = "not valid JSON";
+    next_element();  // the token that failed is the next element of an array
     return false;
   }
+  bool duplicate() const { return message.rfind("duplicate key", 0) == 0; }
+  bool too_deep() const { return deep_; }
 
  private:
   struct Frame {
+    json* value;
     bool array;
-    std::size_t index;
+    std::size_t index = 0;
     std::string key;
-    bool fresh;  // no element seen yet
+    bool fresh = true;  // no element seen yet
+    std::map<std::string, std::size_t, std::less<>> key_offsets;  // objects: where each key was
   };
-  // A new value starts inside the innermost container.
-  bool element() {
-    if (!stack_.empty() && stack_.back().array) {
-      if (!stack_.back().fresh) ++stack_.back().index;
-      stack_.back().fresh = false;
+  std::size_t offset() const { return static_cast<std::size_t>(*furthest_ - base_); }
+  void next_element() {
+    if (!frames_.empty() && frames_.back().array) {
+      if (!frames_.back().fresh) ++frames_.back().index;
+      frames_.back().fresh = false;
     }
+  }
+  // Where a new value goes: the root, the end of the innermost array, or the slot of its key.
+  json* place(json&& v) {
+    next_element();
+    if (frames_.empty()) {
+      root = std::move(v);
+      return &root;
+    }
+    if (frames_.back().array) {
+      frames_.back().value->push_back(std::move(v));
+      return &frames_.back().value->back();
+    }
+    *slot_ = std::move(v);
+    return slot_;
+  }
+  template <class V>
+  bool value(V&& v) {
+    place(json(std::forward<V>(v)));
     return true;
   }
-  bool end() {
-    if (!stack_.empty()) stack_.pop_back();
+  bool open(json::value_t type, bool array) {
+    if (frames_.size() >= kMaxJsonDepth) {
+      next_element();
+      deep_ = true;
+      position = offset();
+      message = "expected at most " + std::to_string(kMaxJsonDepth) + " nested arrays and objects";
+      return false;
+    }
+    json* v = place(json(type));
+    frames_.push_back(Frame{v, array, 0, {}, true, {}});
     return true;
   }
-  std::vector<Frame> stack_;
+  bool close() {
+    frames_.pop_back();
+    return true;
+  }
+  const char* const* furthest_;
+  const char* base_ = *furthest_;
+  std::vector<Frame> frames_;
+  json* slot_ = nullptr;
+  bool deep_ = false;
 };
 
-}  // namespace
-
-json parse_json_text(std::string_view text, const std::string& file, std::size_t line) {
-  json doc = json::parse(text, nullptr, false);
-  if (!doc.is_discarded()) return doc;
-  Locator locator;
-  json::sax_parse(text, &locator);
-  const std::size_t pos = std::min(locator.position, text.size());
+// The 1-based line and column of a character offset.
+std::pair<std::size_t, std::size_t> line_and_column(std::string_view text, std::size_t pos) {
+  pos = std::min(pos, text.size());
   std::size_t text_line = 1, column = 1;
   for (std::size_t i = 0; i + 1 < pos; ++i) {
     if (text[i] == '\n') {
@@ -428,9 +547,30 @@ json parse_json_text(std::string_view text, const std::string& file, std::size_t
       ++column;
     }
   }
-  const std::string reason = locator.message.empty() ? std::string("not valid JSON") : locator.message;
-  throw InputError(file, locator.field(), "not valid JSON (column " + std::to_string(column) + "): " + reason,
-                   line > 0 ? line + text_line - 1 : text_line);
+  return {text_line, column};
+}
+
+}  // namespace
+
+json parse_json_text(std::string_view text, const std::string& file, std::size_t line) {
+  const char* furthest = text.data();
+  StrictBuilder builder(&furthest);
+  const TrackedIterator first(text.data(), &furthest), last(text.data() + text.size(), &furthest);
+  if (json::sax_parse(first, last, &builder)) return std::move(builder.root);
+  const auto [text_line, column] = line_and_column(text, builder.position);
+  const std::size_t shown_line = line > 0 ? line + text_line - 1 : text_line;
+  if (builder.duplicate()) {
+    // Both places: lines for a whole file, columns within one JSON Lines record.
+    const auto [first_line, first_column] = line_and_column(text, builder.first_key_offset);
+    const std::string where = line > 0 || first_line == text_line
+                                  ? "at columns " + std::to_string(first_column) + " and " + std::to_string(column) +
+                                        (line > 0 ? "" : " of this line")
+                                  : "at lines " + std::to_string(first_line) + " and " + std::to_string(text_line);
+    throw InputError(file, builder.field(), builder.message + " " + where + ": expected each key once in an object",
+                     shown_line);
+  }
+  throw InputError(file, builder.field(), "not valid JSON (column " + std::to_string(column) + "): " + builder.message,
+                   shown_line);
 }
 
 json read_json_file(const std::filesystem::path& path) {

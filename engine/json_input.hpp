@@ -35,6 +35,16 @@ class InputError : public std::runtime_error {
   std::size_t line_;
 };
 
+// `text` on one line and at most `max_length` bytes: newlines, tabs and other control characters
+// are shown escaped (\n, \t, \x1b), a longer text is cut and ends in "...". Every message of
+// the program passes through it (InputError's parts, and main's catch).
+std::string one_line(std::string_view text, std::size_t max_length);
+// The longest field path an InputError shows (its message: twice that, its file: 4096 bytes).
+inline constexpr std::size_t kMaxMessagePart = 400;
+
+// Why `text` is not valid UTF-8 ("an invalid UTF-8 byte 0xFF at index 3"), or "".
+std::string utf8_problem(std::string_view text);
+
 // Where the JSON came from. Views keep a pointer to it: it must outlive them.
 struct JsonSource {
   std::string file;
@@ -163,7 +173,13 @@ class JsonArray {
   std::string path_;
 };
 
-// Parses JSON text from `file`. A syntax error, or a number that overflows a double (1e400),
+// The deepest nesting of arrays and objects any input file may have (the deepest file of the
+// program needs 6): deeper text is refused as soon as the parser reaches it.
+inline constexpr std::size_t kMaxJsonDepth = 64;
+
+// Parses JSON text from `file`. A key that appears twice in one object is refused, naming the
+// key and both lines (both columns within a JSON Lines record); nesting deeper than
+// kMaxJsonDepth is refused where it starts. A syntax error, or a number that overflows a double (1e400),
 // is an InputError naming the file, the line (`line` for a JSON Lines record, else the line in
 // the text), the field where parsing stopped and the column.
 nlohmann::json parse_json_text(std::string_view text, const std::string& file, std::size_t line = 0);

@@ -2,9 +2,11 @@
 // What a command may write, checked before it does any work. A result is written to a
 // temporary beside its path and renamed over it, but only when the path is absent or a regular
 // file (a symlink to a regular file: its target is replaced, the link stays). "-" and
-// /dev/stdout mean standard output; an existing character device or FIFO (e.g. /dev/null) is
-// written through as a stream. A directory, socket, block device or anything else that exists
-// and is not a regular file is refused: it is never replaced.
+// /dev/stdout mean standard output; an existing character device (e.g. /dev/null, a terminal)
+// is written through as a stream, opened without blocking. A FIFO, socket, directory, block
+// device or anything else that exists and is not a regular file is refused: it is never
+// replaced, and a FIFO is never opened (opening one blocks until a reader comes).
+// A result is never one of the files the command reads (protect_input), nor leads to one.
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -40,6 +42,21 @@ OutputTarget classify_output(const std::filesystem::path& path);
 // temporary is created in it and removed again. `what` names the output in messages
 // (e.g. "--log").
 OutputTarget check_output(const std::filesystem::path& path, std::string_view what = {});
+
+// Registers a file the running command reads (a scenario, config, dataset, controller, the
+// files of a --reuse-from folder): from then on, classify_output (and so every write of
+// engine/atomic_file.hpp) refuses a result whose path is it or leads to it (by device and inode,
+// or by normalized path when it does not exist), naming `what` and the path. For the life of
+// the process; thread-safe.
+void protect_input(const std::filesystem::path& path, std::string_view what = {});
+// The refusal message when `path` is a protected input, else "".
+std::string protected_input_of(const std::filesystem::path& path);
+// Forgets every protected input (tests that run several commands in one process).
+void clear_protected_inputs();
+
+// Refuses (OutputError) a path that exists and is a symbolic link or not a regular file: for the
+// files of an output folder, which are replaced in place and never written through a link.
+void refuse_symlink(const std::filesystem::path& path, std::string_view what = {});
 
 struct NamedPath {
   std::string what;  // option or role, e.g. "--out"

@@ -77,4 +77,16 @@ int registered_temp_file_count() {
   return n;
 }
 
+std::filesystem::path temporary_path(const std::filesystem::path& target, const std::string& tag) {
+  const std::string suffix = ".tmp." + std::to_string(::getpid()) + "." + tag;
+  std::string name = target.filename().string();
+  if (name.size() + suffix.size() > kMaxFileName) {
+    name.resize(kMaxFileName > suffix.size() ? kMaxFileName - suffix.size() : 0);
+    // Not in the middle of a UTF-8 sequence.
+    while (!name.empty() && (static_cast<unsigned char>(name.back()) & 0xC0) == 0x80) name.pop_back();
+    if (!name.empty() && static_cast<unsigned char>(name.back()) >= 0xC0) name.pop_back();
+  }
+  return target.parent_path() / (name + suffix);
+}
+
 }  // namespace engine

@@ -33,4 +33,17 @@ std::string read_text_file(const fs::path& path) {
   return text.str();
 }
 
+LineRead read_line(std::istream& in, std::string& line, std::size_t max_bytes) {
+  line.clear();
+  std::streambuf* buffer = in.rdbuf();
+  if (!buffer) return LineRead::end;
+  for (;;) {
+    const auto c = buffer->sbumpc();
+    if (c == std::char_traits<char>::eof()) return line.empty() ? LineRead::end : LineRead::unterminated;
+    if (c == '\n') return LineRead::line;
+    if (line.size() >= max_bytes) return LineRead::too_long;
+    line.push_back(static_cast<char>(c));
+  }
+}
+
 }  // namespace engine

@@ -22,6 +22,46 @@ void require_victims(const models::Scenario& scenario) {
   if (scenario.victims.count == 0)
     throw std::runtime_error(scenario.source + ": victims.count: the scenario has no victims, so an episode ends "
                              "before any decision is made; nothing to simulate or record");
+  // Only a robot of a type that carries can save a victim: without one every episode reports 0
+  // saved, whatever the policy, and nothing can be learned.
+  std::string types;
+  for (const auto& robot : scenario.robots) {
+    const auto& type = *scenario.types[static_cast<std::size_t>(robot.type)];
+    if (type.traits().carry_capacity > 0) return;
+    if (types.find("\"" + type.name() + "\"") == std::string::npos)
+      types += (types.empty() ? "\"" : ", \"") + type.name() + "\" (carry_capacity " +
+               std::to_string(type.traits().carry_capacity) + ")";
+  }
+  throw std::runtime_error(scenario.source + ": robots: no robot can carry a victim (types " + types +
+                           "), so no victim can ever be saved; expected at least one robot of a type with "
+                           "carry_capacity >= 1");
+}
+
+void require_scenario_of_data(const std::string& scenario_path, const std::string& what, const std::string& data_hash,
+                              const std::string& data_file) {
+  const std::string hash = scenario_hash(scenario_path);
+  if (hash != data_hash)
+    throw std::runtime_error(what + " " + scenario_path + ": its content hash " + hash + " differs from the scenario_hash " +
+                             data_hash + " of the dataset " + data_file +
+                             "; on-policy runs must be of the scenario the data was collected on");
+}
+
+std::vector<std::string> scenario_warnings(const models::Scenario& scenario) {
+  std::vector<std::string> out;
+  const auto n = scenario.robots.size();
+  bool any_pair = false, any_link = false;
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = a + 1; b < n; ++b) {
+      any_pair = true;
+      any_link = any_link || scenario.communication.range(scenario.robots[a].type, scenario.robots[b].type) >= 0.0;
+    }
+  if (any_pair && !any_link)
+    out.push_back(scenario.source + ": communication.ranges: no pair of robots has a range, so the robots never "
+                  "communicate (each acts on its own observations only)");
+  else if (any_pair && scenario.communication.success_probability == 0.0)
+    out.push_back(scenario.source + ": communication.success_probability: 0, so the robots never communicate (each "
+                  "acts on its own observations only)");
+  return out;
 }
 
 learning::Dataset collect_dataset(const CollectionRequest& request, engine::ThreadPool& pool,

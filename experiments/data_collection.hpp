@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "engine/thread_pool.hpp"
 #include "learning/dataset.hpp"
@@ -19,7 +20,18 @@ std::string scenario_hash(const std::string& scenario_path);
 
 // Refuses a scenario whose episodes end before any decision (victims.count 0): there is
 // nothing to simulate or record. simulate and collect both check it before running.
+// Also refuses a scenario in which no robot can carry a victim (no victim could ever be saved).
 void require_victims(const models::Scenario& scenario);
+// Refuses (std::runtime_error naming `what`, the path and both hashes) a scenario whose content
+// hash is not the dataset's: rollouts on another scenario would score the slots of a controller
+// learned from other data.
+void require_scenario_of_data(const std::string& scenario_path, const std::string& what, const std::string& data_hash,
+                              const std::string& data_file);
+// What is legal but probably a mistake, one line each naming the field: robots that can never
+// communicate (no range between any pair, or success_probability 0). Printed on stderr by
+// simulate, collect and sweep (a warning, not an error: a scenario without communication is a
+// valid experiment).
+std::vector<std::string> scenario_warnings(const models::Scenario& scenario);
 
 struct CollectionRequest {
   std::string scenario_path;

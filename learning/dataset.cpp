@@ -266,9 +266,12 @@ Dataset load_dataset(const std::filesystem::path& path, const std::optional<std:
   std::string line;
   engine::JsonSource source{file};
   bool have_header = false;
-  while (std::getline(in, line)) {
+  for (engine::LineRead got; (got = engine::read_line(in, line)) != engine::LineRead::end;) {
     ++source.line;
-    if (in.eof()) source.fail("", "the last line is not terminated (truncated file?)");
+    if (got == engine::LineRead::too_long)
+      source.fail("", "a record longer than " + std::to_string(engine::kMaxRecordBytes >> 20) +
+                          " MiB (the limit of a dataset line); refusing to parse it");
+    if (got == engine::LineRead::unterminated) source.fail("", "the last line is not terminated (truncated file?)");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) source.fail("", "empty line");
     const json doc = engine::parse_json_text(line, file, source.line);

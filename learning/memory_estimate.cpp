@@ -39,10 +39,14 @@ std::string format_bytes(double bytes) {
 }
 
 void check_learning_memory(const std::vector<AgentSpec>& agents, int nodes, int slots, int chunks,
-                           const std::string& field) {
+                           const std::string& field, const std::string& slots_field) {
   const double need = learning_bytes(agents, nodes, slots, chunks), have = physical_memory_bytes();
+  // The option to name: the slots' when one slot would fit.
+  const std::string who = !slots_field.empty() && slots > 1 && learning_bytes(agents, nodes, 1, chunks) <= have
+                              ? slots_field + " " + std::to_string(slots) + " (with " + field + " " + std::to_string(nodes) + ")"
+                              : field + " " + std::to_string(nodes);
   if (need > have)
-    throw std::invalid_argument(field + " " + std::to_string(nodes) + ": learning " + std::to_string(slots) +
+    throw std::invalid_argument(who + ": learning " + std::to_string(slots) +
                                 " slot(s) with " + std::to_string(nodes) + " nodes per agent needs about " +
                                 format_bytes(need) + " (one controller: " + format_bytes(controller_bytes(agents, nodes)) +
                                 "), more than the " + format_bytes(have) + " of this machine");

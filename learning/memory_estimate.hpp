@@ -24,9 +24,10 @@ double physical_memory_bytes();
 // "12.3 GB".
 std::string format_bytes(double bytes);
 
-// Throws std::invalid_argument naming `field` when learning_bytes exceeds the physical memory.
+// Throws std::invalid_argument naming `field` (the nodes' option) when learning_bytes exceeds
+// the physical memory, or `slots_field` (the slots' option) when one slot alone would fit.
 void check_learning_memory(const std::vector<AgentSpec>& agents, int nodes, int slots, int chunks,
-                           const std::string& field);
+                           const std::string& field, const std::string& slots_field = {});
 
 // The most observations x actions per agent a dataset header may announce.
 inline constexpr long long kMaxAgentTableCells = 10'000'000;

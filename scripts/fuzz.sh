@@ -15,7 +15,7 @@ if ! [[ "$seconds" =~ ^[1-9][0-9]*$ ]]; then
   echo "usage: scripts/fuzz.sh [SECONDS per target, default 20]" >&2
   exit 2
 fi
-targets=(${FUZZ_TARGETS:-dataset controller scenario sweep_config trace records dpomdp})
+targets=(${FUZZ_TARGETS:-dataset controller scenario sweep_config trace records dpomdp gnuplot})
 
 bash scripts/install-deps.sh --fuzz
 

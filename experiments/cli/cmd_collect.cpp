@@ -1,6 +1,7 @@
 // `macdec collect`: K episodes of a scenario under the behaviour (or another built-in) policy,
 // written as a dataset (JSON Lines, learning/DATASET_FORMAT.md). The file is identical byte
 // for byte whatever the thread count, and appears only when complete.
+#include <algorithm>
 #include <iostream>
 
 #include "engine/output_path.hpp"
@@ -12,11 +13,37 @@
 #include "experiments/data_collection.hpp"
 #include "experiments/progress.hpp"
 #include "learning/dataset.hpp"
+#include "learning/memory_estimate.hpp"
 
 namespace experiments::cli {
 
 bool has_problem_option(const std::vector<std::string>& args);  // experiments/dpomdp/dpomdp_commands.cpp
 int run_dpomdp_collect(const std::vector<std::string>& args);
+
+namespace {
+
+// The dataset is held in memory and written as one text: refuse a -K that cannot fit before
+// the episodes run, with the estimate (from the first episodes, collected here and dropped).
+void check_collection_memory(const models::Scenario& scenario, const CollectionRequest& request, engine::ThreadPool& pool) {
+  CollectionRequest probe = request;
+  probe.episodes = std::min<std::size_t>(request.episodes, 4);
+  if (probe.episodes == request.episodes) return;  // no more than the probe itself
+  const learning::Dataset sample = collect_dataset(scenario, "probe", probe, pool);
+  double bytes = 0.0;
+  for (const auto& e : sample.episodes)
+    // In memory, plus its line of text (at most ~64 characters per decision, ~40 per reward).
+    bytes += static_cast<double>(sizeof e) + static_cast<double>(e.decisions.size()) * (sizeof(e.decisions[0]) + 64.0) +
+             static_cast<double>(e.rewards.size()) * (sizeof(e.rewards[0]) + 40.0);
+  const double per_episode = bytes / static_cast<double>(sample.episodes.size());
+  const double need = per_episode * static_cast<double>(request.episodes), have = learning::physical_memory_bytes();
+  if (need > have)
+    throw UsageError("-K " + std::to_string(request.episodes) + ": collecting would need about " +
+                     learning::format_bytes(need) + " (about " + learning::format_bytes(per_episode) +
+                     " per episode, held in memory and written as text), more than the " +
+                     learning::format_bytes(have) + " of this machine; collect fewer episodes per file (--first-episode)");
+}
+
+}  // namespace
 
 int run_collect(const std::vector<std::string>& args) {
   if (has_problem_option(args)) return run_dpomdp_collect(args);  // a Dec-POMDP problem file
@@ -54,8 +81,10 @@ int run_collect(const std::vector<std::string>& args) {
   engine::check_outputs({{"--out", out}}, {{"--scenario", request.scenario_path}});
   const models::Scenario scenario = models::load_scenario(request.scenario_path);
   require_victims(scenario);
+  for (const std::string& w : scenario_warnings(scenario)) std::cerr << "macdec collect: warning: " << w << "\n";
 
   engine::ThreadPool pool(threads);
+  check_collection_memory(scenario, request, pool);
   learning::Dataset data;
   {
     Progress progress("collect", request.episodes, std::cerr);

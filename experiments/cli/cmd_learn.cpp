@@ -19,6 +19,7 @@
 #include "learning/frequency_baseline.hpp"
 #include "learning/isem.hpp"
 #include "learning/learning_data.hpp"
+#include "experiments/data_collection.hpp"
 #include "experiments/slot_scorers.hpp"
 #include "engine/random_stream.hpp"
 #include "models/scenario.hpp"
@@ -138,6 +139,7 @@ LearnSettings read_learn_settings(const po::variables_map& vm) {
 void check_learn_outputs(const po::variables_map& vm, const LearnSettings& s) {
   std::vector<engine::NamedPath> inputs{{"--train", vm["train"].as<std::string>()}};
   if (vm.count("eval")) inputs.push_back({"--eval", vm["eval"].as<std::string>()});
+  if (vm.count("scenario")) inputs.push_back({"--scenario", vm["scenario"].as<std::string>()});
   engine::check_outputs({{"--out", s.out_file}, {"--log", s.log_file}}, inputs);
 }
 
@@ -161,12 +163,14 @@ void load_learn_inputs(const po::variables_map& vm, const LearnSettings& s, Lear
     throw std::runtime_error(in.eval_file + " and " + in.train_file + " come from different scenarios, agents or gamma");
   if (train.episodes.empty()) throw std::runtime_error(in.train_file + ": no training episodes");
   try {
-    learning::check_learning_memory(train.header.agents, s.nodes, s.config.slots, s.config.poem.e_step_chunks, "--Q");
+    learning::check_learning_memory(train.header.agents, s.nodes, s.config.slots, s.config.poem.e_step_chunks, "--Q", "--M");
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
   in.train_data = learning::prepare(train);
   in.eval_data = learning::prepare(eval);
+  if (vm.count("scenario"))
+    require_scenario_of_data(vm["scenario"].as<std::string>(), "--scenario", train.header.scenario_hash, in.train_file);
 }
 
 // Runs iSEM (or PoEM); the frequency baseline needs no run and gets an empty result.

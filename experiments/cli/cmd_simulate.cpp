@@ -164,6 +164,7 @@ int run_simulate(const std::vector<std::string>& args) {
   const SimulateSettings s = read_simulate_settings(vm);
   const models::Scenario scenario = models::load_scenario(s.scenario_file);
   require_victims(scenario);
+  for (const std::string& w : scenario_warnings(scenario)) std::cerr << "macdec simulate: warning: " << w << "\n";
   const models::PolicyFactory factory = models::builtin_policy_factory(s.policy_name, scenario, s.rho);
 
   std::vector<models::EpisodeSummary> summaries(static_cast<std::size_t>(s.episodes));

@@ -19,6 +19,9 @@ void print_usage(std::ostream& out) {
   }
 }
 
+// Every message on one line and of bounded length, whatever text an input put in it.
+std::string shown(const std::exception& e) { return engine::one_line(e.what(), 8192); }
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -43,14 +46,19 @@ int main(int argc, char** argv) {
     try {
       return c.run(args);
     } catch (const experiments::cli::UsageError& e) {
-      std::cerr << "macdec " << name << ": " << e.what() << " (see macdec " << name << " --help)\n";
+      std::cerr << "macdec " << name << ": " << shown(e) << " (see macdec " << name << " --help)\n";
       return 2;
     } catch (const engine::InputError& e) {
       // A bad input file: "file[:line]: path: expected ..., got ..." (docs/input.md).
-      std::cerr << "macdec " << name << ": error: " << e.what() << "\n";
+      std::cerr << "macdec " << name << ": error: " << shown(e) << "\n";
+      return 1;
+    } catch (const std::bad_alloc&) {
+      // Sizes are checked before work starts (docs/safety.md); this is what slips through.
+      std::cerr << "macdec " << name << ": error: out of memory: the inputs or sizes asked for more memory than "
+                << "this machine could give (see the limits in docs/safety.md)\n";
       return 1;
     } catch (const std::exception& e) {
-      std::cerr << "macdec " << name << ": error: " << e.what() << "\n";
+      std::cerr << "macdec " << name << ": error: " << shown(e) << "\n";
       return 1;
     }
   }

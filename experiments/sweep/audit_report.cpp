@@ -6,6 +6,7 @@
 #include <optional>
 #include <sstream>
 
+#include "engine/gnuplot_text.hpp"
 #include "experiments/sweep/figures.hpp"
 
 namespace experiments {
@@ -158,7 +159,7 @@ void draw_audit_figure(const SweepAudit& audit, const std::string& dir, const st
   std::vector<std::string> shown;
   for (const auto& name : audit.estimators) {
     std::ostringstream block;
-    block << std::setprecision(10) << "# " << name << ": on-policy value, estimate\n";
+    block << std::setprecision(10) << "# " << engine::gnuplot_comment(name) << ": on-policy value, estimate\n";
     std::size_t n = 0;
     for (const auto& p : audit.points)
       if (p.estimator == name && std::isfinite(p.estimate)) {
@@ -174,21 +175,21 @@ void draw_audit_figure(const SweepAudit& audit, const std::string& dir, const st
   for (const auto& r : audit.rows)
     if (r.overall) overall[r.estimator] = &r;
   std::ostringstream gp;
-  gp << "# Regenerate with: gnuplot " << stem << ".gp (run inside this folder)\n";
+  gp << "# Regenerate with: gnuplot " << engine::gnuplot_comment(stem) << ".gp (run inside this folder)\n";
   const std::size_t panels = std::max<std::size_t>(1, shown.size());
-  gp << "set terminal pngcairo size " << 450 * panels << ",450 noenhanced\nset output '" << stem << ".png'\n";
+  gp << "set terminal pngcairo size " << 450 * panels << ",450 noenhanced\nset output " << engine::gnuplot_string(stem + ".png") << "\n";
   std::ostringstream body;
   body << "set multiplot layout 1," << panels << " title 'Estimates on D_test against the on-policy truth'\n";
   for (std::size_t i = 0; i < shown.size(); ++i) {
     const AuditRow* r = overall.count(shown[i]) ? overall[shown[i]] : nullptr;
-    body << "set title '" << shown[i] << ": Spearman " << (r ? text(r->stats.spearman, 3) : "n/a") << "'\n"
+    body << "set title " << engine::gnuplot_string(shown[i] + ": Spearman " + (r ? text(r->stats.spearman, 3) : "n/a")) << "\n"
          << "set xlabel 'on-policy value (truth)'\nset ylabel 'estimate'\nset grid\nunset key\n"
-         << "plot '" << stem << ".dat' index " << i << " using 1:2 with points pt 7 ps 0.6\n";
+         << "plot " << engine::gnuplot_string(stem + ".dat") << " index " << i << " using 1:2 with points pt 7 ps 0.6\n";
   }
   if (shown.empty()) body << "set title 'no defined estimate'\nplot 0 notitle\n";
   body << "unset multiplot\n";
   gp << body.str();
-  gp << "set terminal svg size " << 450 * panels << ",450 dynamic noenhanced\nset output '" << stem << ".svg'\n"
+  gp << "set terminal svg size " << 450 * panels << ",450 dynamic noenhanced\nset output " << engine::gnuplot_string(stem + ".svg") << "\n"
      << body.str() << "unset output\n";
   write_file_atomically(dir + "/" + stem + ".gp", gp.str());
   run_gnuplot(dir, stem);

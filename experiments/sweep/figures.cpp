@@ -11,6 +11,8 @@
 #include <tuple>
 
 #include "engine/child_process.hpp"
+#include "engine/gnuplot_text.hpp"
+#include "engine/output_path.hpp"
 #include "experiments/sweep/records.hpp"
 
 namespace experiments {
@@ -50,11 +52,8 @@ std::string learner_label(Algorithm a) {
   return algorithm_name(a);
 }
 
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) out += (c == '"' ? std::string("\\\"") : std::string(1, c));
-  return out + "\"";
-}
+// Every string of a script is a single-quoted literal: gnuplot runs nothing from it.
+std::string quote(const std::string& s) { return engine::gnuplot_string(s); }
 
 }  // namespace
 
@@ -144,7 +143,7 @@ std::vector<std::string> plot_clauses(const FigureSeries& series, SweepAxis x, c
     const double shift = (static_cast<double>(i) - 0.5 * static_cast<double>(count - 1)) * 0.015;
     std::ostringstream using_x;
     using_x << std::setprecision(6) << (log_x ? "($1*" + std::to_string(1.0 + shift) + ")" : "($1+" + std::to_string(shift * span) + ")");
-    plots.push_back("'" + stem + ".dat' index " + std::to_string(i) + " using " + using_x.str() +
+    plots.push_back(quote(stem + ".dat") + " index " + std::to_string(i) + " using " + using_x.str() +
                     ":2:3 with yerrorlines lw 2 title " + quote(name));
     ++i;
   }
@@ -170,7 +169,7 @@ std::string figure_script(const FigureSpec& spec, const std::string& metric, con
   const SweepAxis x = spec.x;
   std::ostringstream gp;
   gp << std::setprecision(10);
-  gp << "# Regenerate with: gnuplot " << stem << ".gp (run inside this folder)\n";
+  gp << "# Regenerate with: gnuplot " << engine::gnuplot_comment(stem) << ".gp (run inside this folder)\n";
   gp << "set title " << quote(spec.title) << " noenhanced\n";
   gp << "set xlabel " << quote(axis_label(x)) << " noenhanced\n";
   gp << "set ylabel " << quote(y_label(metric)) << " noenhanced\n";
@@ -194,20 +193,35 @@ std::string figure_script(const FigureSpec& spec, const std::string& metric, con
   if (plots.empty()) throw std::runtime_error("draw_figure: nothing to plot");
   std::string plot_cmd = "plot ";
   for (std::size_t i = 0; i < plots.size(); ++i) plot_cmd += (i ? ", \\\n     " : "") + plots[i];
-  gp << "set terminal pngcairo size 1000,700 noenhanced\nset output '" << stem << ".png'\n" << plot_cmd << "\n";
-  gp << "set terminal svg size 1000,700 dynamic noenhanced\nset output '" << stem << ".svg'\nreplot\nunset output\n";
+  gp << "set terminal pngcairo size 1000,700 noenhanced\nset output " << quote(stem + ".png") << "\n" << plot_cmd << "\n";
+  gp << "set terminal svg size 1000,700 dynamic noenhanced\nset output " << quote(stem + ".svg") << "\nreplot\nunset output\n";
   return gp.str();
 }
 
 }  // namespace
 
+namespace {
+
+std::vector<ReferenceRow> figure_references(const std::vector<ReferenceRow>& all_references, const FigureSpec& spec) {
+  std::vector<ReferenceRow> references;
+  for (const auto& ref : all_references)
+    if (ref.policy == "expert" || !spec.rho || ref.rho == *spec.rho) references.push_back(ref);
+  return references;
+}
+
+}  // namespace
+
+std::string figure_gnuplot_script(const std::vector<SummaryRow>& all_rows, const std::vector<ReferenceRow>& all_references,
+                                  const FigureSpec& spec, const std::string& metric, const std::string& stem) {
+  const FigureSeries series = collect_series(figure_rows(all_rows, spec), spec.x, metric);
+  return figure_script(spec, metric, stem, series, figure_references(all_references, spec));
+}
+
 FigureFiles draw_figure(const std::vector<SummaryRow>& all_rows, const std::vector<ReferenceRow>& all_references,
                         const FigureSpec& spec, const std::string& metric, const std::string& dir,
                         const std::string& stem) {
   const std::vector<SummaryRow> rows = figure_rows(all_rows, spec);
-  std::vector<ReferenceRow> references;
-  for (const auto& ref : all_references)
-    if (ref.policy == "expert" || !spec.rho || ref.rho == *spec.rho) references.push_back(ref);
+  const std::vector<ReferenceRow> references = figure_references(all_references, spec);
   const FigureSeries series = collect_series(rows, spec.x, metric);
 
   FigureFiles files{dir + "/" + stem + ".dat", dir + "/" + stem + ".gp", dir + "/" + stem + ".png",
@@ -215,7 +229,7 @@ FigureFiles draw_figure(const std::vector<SummaryRow>& all_rows, const std::vect
   std::ostringstream data;
   data << std::setprecision(10);
   for (const auto& [name, points] : series.points) {
-    data << "# " << name << "\n";
+    data << "# " << engine::gnuplot_comment(name) << "\n";
     for (const auto& [xv, ms] : points) data << xv << " " << ms.first << " " << ms.second << "\n";
     data << "\n\n";
   }
@@ -228,6 +242,12 @@ FigureFiles draw_figure(const std::vector<SummaryRow>& all_rows, const std::vect
 void run_gnuplot(const std::string& dir, const std::string& stem) {
   // No shell: gnuplot runs from an argument vector inside the folder, whatever its name holds.
   const std::string log_name = stem + ".gnuplot.log";
+  // gnuplot writes these itself: never through a link, into a FIFO or over an input.
+  for (const std::string& name : {stem + ".png", stem + ".svg", log_name}) {
+    const std::filesystem::path p = std::filesystem::path(dir) / name;
+    engine::refuse_symlink(p);
+    if (const std::string m = engine::protected_input_of(p); !m.empty()) throw engine::OutputError(m);
+  }
   engine::ChildProcess gnuplot;
   gnuplot.argv = {"gnuplot", stem + ".gp"};
   gnuplot.working_directory = dir;

@@ -23,6 +23,11 @@ FigureFiles draw_figure(const std::vector<SummaryRow>& rows, const std::vector<R
                         const FigureSpec& spec, const std::string& metric, const std::string& dir,
                         const std::string& stem);
 
+// The gnuplot script draw_figure writes to <stem>.gp: every string in it is a single-quoted
+// literal (engine/gnuplot_text.hpp), so no text of a config can make gnuplot run a command.
+std::string figure_gnuplot_script(const std::vector<SummaryRow>& rows, const std::vector<ReferenceRow>& references,
+                                  const FigureSpec& spec, const std::string& metric, const std::string& stem);
+
 // Runs gnuplot on <dir>/<stem>.gp inside `dir`; throws if it fails.
 void run_gnuplot(const std::string& dir, const std::string& stem);
 

@@ -11,9 +11,11 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "engine/atomic_file.hpp"
+#include "engine/output_path.hpp"
 #include "engine/json_input.hpp"
 #include "engine/text_file.hpp"
 #include "experiments/sweep/records.hpp"
@@ -25,10 +27,17 @@ namespace experiments {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-FolderLock::FolderLock(const fs::path& lock_file) {
-  fd_ = ::open(lock_file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+FolderLock::FolderLock(const fs::path& lock_file, bool shared) {
+  // Never through a link (the pid written below would truncate its target), never a FIFO.
+  fd_ = ::open(lock_file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0644);
   if (fd_ < 0) throw std::runtime_error(lock_file.string() + ": cannot open the lock file (" + std::strerror(errno) + ")");
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(lock_file.string() + ": is not a regular file; cannot use it as the lock file");
+  }
+  if (::flock(fd_, (shared ? LOCK_SH : LOCK_EX) | LOCK_NB) != 0) {
     const int e = errno;
     ::close(fd_);
     fd_ = -1;
@@ -39,7 +48,7 @@ FolderLock::FolderLock(const fs::path& lock_file) {
     throw std::runtime_error(lock_file.string() + ": cannot lock (" + std::strerror(e) + ")");
   }
   const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(fd_, 0) == 0) {
+  if (!shared && ::ftruncate(fd_, 0) == 0) {
     [[maybe_unused]] const ssize_t n = ::write(fd_, pid.data(), pid.size());
   }
 }
@@ -108,10 +117,40 @@ std::vector<ReferenceRow> reusable_references(const SweepConfig& config, const s
   return read_references_file(file.string());
 }
 
+void check_folder_files(const fs::path& dir) {
+  std::error_code ec;
+  for (const fs::path& d : {dir, dir / "cache"}) {
+    if (fs::is_symlink(fs::symlink_status(d, ec)))
+      throw engine::OutputError(d.string() + ": is a symbolic link; a sweep writes only into a folder of its own (remove it)");
+    if (!fs::is_directory(d, ec)) continue;
+    for (const auto& entry : fs::directory_iterator(d, ec)) {
+      const fs::path p = entry.path();
+      const auto st = fs::symlink_status(p, ec);
+      if (fs::is_directory(st)) continue;
+      engine::refuse_symlink(p);  // a link, a FIFO, a socket, a device
+      if (const std::string m = engine::protected_input_of(p); !m.empty())
+        throw engine::OutputError(m + " (it lies in the output folder " + dir.string() + ")");
+    }
+  }
+}
+
 void claim_output_folder(const SweepConfig& config, const std::string& scenario_hash) {
   const fs::path dir(config.output_dir);
   const fs::path stored_config = dir / "config.json", stored_experiment = dir / "experiment.json";
   const json now = experiment_identity(config, scenario_hash);
+  check_folder_files(dir);
+  // Records without experiment.json could be of any scenario: nothing to check a resume against.
+  if (!fs::exists(stored_experiment) && fs::is_directory(dir)) {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind("records", 0) == 0 && entry.path().extension() == ".jsonl" && fs::file_size(entry.path(), ec) > 0)
+        throw engine::InputError(config.file, "output_dir",
+                                 "the output folder " + config.output_dir + " holds records (" + name +
+                                     ") but no experiment.json, so the scenario they were computed on cannot be "
+                                     "checked; use another output_dir or remove the folder");
+    }
+  }
   if (fs::exists(stored_experiment)) {
     const json before = engine::read_json_file(stored_experiment);
     if (before != now) {
@@ -139,11 +178,20 @@ void claim_output_folder(const SweepConfig& config, const std::string& scenario_
                                    stored_config.string() + ": " + first_difference(before, now.at("config")) +
                                    " differs); use another output_dir or remove the folder");
   }
+  // Everything is serialized before the folder is made: an error leaves no folder behind.
+  const std::string config_text = config.source.dump(2) + "\n", experiment_text = now.dump(2) + "\n";
+  const bool existed = fs::exists(dir);
   fs::create_directories(dir);
-  engine::write_file_atomically(stored_config, config.source.dump(2) + "\n");
-  engine::write_file_atomically(stored_experiment, now.dump(2) + "\n");
-  engine::write_file_atomically(dir / "version.json",
-                                json{{"program", "macdec"}, {"version", MACDEC_VERSION}}.dump(2) + "\n");
+  try {
+    write_file_atomically(stored_config.string(), config_text);
+    write_file_atomically(stored_experiment.string(), experiment_text);
+    write_file_atomically((dir / "version.json").string(),
+                          json{{"program", "macdec"}, {"version", MACDEC_VERSION}}.dump(2) + "\n");
+  } catch (...) {
+    std::error_code ec;
+    if (!existed) fs::remove_all(dir, ec);
+    throw;
+  }
 }
 
 std::size_t remove_stale_temporaries(const fs::path& dir) {
@@ -194,10 +242,32 @@ void check_sweep_memory(const SweepConfig& config, const models::Scenario& scena
   for (int x : config.grid.Q) q = std::max(q, x);
   for (int x : config.grid.M) m = std::max(m, x);
   try {
-    learning::check_learning_memory(agents, q, m, 8, "grid.Q");
+    learning::check_learning_memory(agents, q, m, 8, "grid.Q", "grid.M");
   } catch (const std::invalid_argument& e) {
     throw engine::InputError(config.file, "", e.what());
   }
+}
+
+std::vector<ReferenceRow> read_references_file(const std::string& file, const SweepConfig& config) {
+  const std::vector<ReferenceRow> rows = read_references_file(file);
+  // Exactly the rows reference_rows writes: the expert, then the behaviour policy per grid.rho.
+  std::vector<std::pair<std::string, double>> expected{{"expert", 1.0}};
+  for (double rho : config.grid.rho) expected.emplace_back("behaviour", rho);
+  std::string want = "the expert row and one behaviour row per grid.rho (";
+  for (std::size_t i = 1; i < expected.size(); ++i) want += (i > 1 ? ", " : "") + engine::format_number(expected[i].second);
+  want += ")";
+  for (const auto& [policy, rho] : expected) {
+    std::size_t n = 0;
+    for (const auto& r : rows) n += r.policy == policy && r.rho == rho;
+    if (n != 1)
+      throw engine::InputError(file, "", "expected " + want + ", got " + std::to_string(rows.size()) + " rows, " +
+                                             std::to_string(n) + " of them for " + policy + " rho=" +
+                                             engine::format_number(rho) + " (a damaged file: remove it to recompute it)");
+  }
+  if (rows.size() != expected.size())
+    throw engine::InputError(file, "", "expected " + want + ", got " + std::to_string(rows.size()) +
+                                           " rows (a damaged file: remove it to recompute it)");
+  return rows;
 }
 
 std::vector<ReferenceRow> read_references_file(const std::string& file) {

@@ -28,7 +28,9 @@ namespace experiments {
 // std::runtime_error when another process holds it.
 class FolderLock {
  public:
-  explicit FolderLock(const std::filesystem::path& lock_file);
+  // shared: a flock that other shared holders may hold too (the shards of one folder), but no
+  // exclusive one (a full sweep, a merge).
+  explicit FolderLock(const std::filesystem::path& lock_file, bool shared = false);
   ~FolderLock();
   FolderLock(const FolderLock&) = delete;
   FolderLock& operator=(const FolderLock&) = delete;
@@ -67,6 +69,16 @@ void check_records_file(const std::string& file, const std::vector<CellKey>& cel
 // Refuses a grid whose largest Q (with the largest M) cannot be learned in this machine's
 // memory on the scenario's observation and macro-action counts (engine::InputError naming grid.Q).
 void check_sweep_memory(const SweepConfig& config, const models::Scenario& scenario);
+
+// The folder's own references.json, which must hold exactly the rows of `config` (the expert
+// and one behaviour row per grid.rho): a damaged file (e.g. []) is an InputError, never a
+// figure without its reference lines.
+std::vector<ReferenceRow> read_references_file(const std::string& file, const SweepConfig& config);
+
+// Refuses (engine::OutputError) a folder holding a symbolic link, FIFO, socket or device among
+// its files or in cache/, or a file the sweep reads (engine::protect_input): the sweep replaces
+// its files in place and never writes through a link or over an input.
+void check_folder_files(const std::filesystem::path& dir);
 
 // Reads references.json strictly; throws engine::InputError naming the file, the line of the
 // entry and the missing or bad key.

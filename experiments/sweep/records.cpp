@@ -5,12 +5,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace experiments {
@@ -195,8 +197,14 @@ std::map<CellKey, CellRecord> read_record_file(const std::string& path) {
 
 void RecordStore::append(const CellRecord& record) {
   const std::string line = to_json(record).dump() + "\n";
-  const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  if (fd < 0) throw std::runtime_error(path_ + ": cannot open for appending");
+  // Never through a link, never into a FIFO (no wait: O_NONBLOCK), only into a regular file.
+  const int fd = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(path_ + ": cannot open for appending (" + std::strerror(errno) + ")");
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw std::runtime_error(path_ + ": is not a regular file; refusing to append records to it");
+  }
   const ssize_t n = ::write(fd, line.data(), line.size());
   const bool ok = n == static_cast<ssize_t>(line.size()) && ::fsync(fd) == 0;
   ::close(fd);
@@ -211,7 +219,7 @@ void RecordStore::rewrite_sorted() const {
 }
 
 void write_file_atomically(const std::string& path, const std::string& text) {
-  engine::write_file_atomically(path, text);
+  engine::write_file_atomically(path, text, /*through_symlink=*/false);  // a folder's files are its own
 }
 
 }  // namespace experiments

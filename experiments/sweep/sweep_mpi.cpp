@@ -152,11 +152,12 @@ SweepOutcome run_ranks(const SweepConfig& config, const SweepOptions& options, m
   if (rank != 0) return run_worker(config, options, cells, world, outcome);
 
   std::optional<SweepContext> context;
-  std::optional<FolderLock> lock;
+  std::optional<FolderLock> folder_lock, lock;
   std::string error;
   try {
     context.emplace(config, options.threads, options.shared_runs, options.shared_run_bytes);
-    lock.emplace(records_file(config, std::nullopt) + ".lock");  // one sweep writes the folder
+    folder_lock.emplace(std::filesystem::path(config.output_dir) / "sweep.lock");  // one sweep writes the folder
+    lock.emplace(records_file(config, std::nullopt) + ".lock");
     remove_stale_temporaries(config.output_dir);
     check_records_file(records_file(config, std::nullopt), cells);
   } catch (const std::exception& e) {

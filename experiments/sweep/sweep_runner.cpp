@@ -21,6 +21,7 @@
 #include "experiments/sweep/claims.hpp"
 #include "experiments/sweep/data_cache.hpp"
 #include "experiments/sweep/figures.hpp"
+#include "engine/output_path.hpp"
 #include "experiments/sweep/output_folder.hpp"
 #include "experiments/sweep/records.hpp"
 #include "experiments/sweep/summary.hpp"
@@ -40,7 +41,7 @@ std::vector<ReferenceRow> reference_rows(const SweepConfig& config, const models
                                          const std::vector<ReferenceRow>& reusable, engine::ThreadPool& pool) {
   const fs::path path = fs::path(config.output_dir) / "references.json";
   std::vector<ReferenceRow> rows;
-  if (fs::exists(path)) return read_references_file(path.string());
+  if (fs::exists(path)) return read_references_file(path.string(), config);
   const std::uint64_t seed = seed_for(config, 0, SeedPurpose::reference);
   const auto episodes = static_cast<std::size_t>(config.evaluation.reference_episodes);
   auto row = [&](const std::string& policy, double rho) {
@@ -190,7 +191,10 @@ SweepContext::SweepContext(const SweepConfig& config, unsigned threads, std::siz
       pool_(std::max(1u, threads)),
       cache_(std::make_unique<DataCache>(config_, scenario_, hash_, pool_)),
       shared_(std::make_unique<SharedRuns>(shared_runs, shared_run_bytes, pool_)) {
-  // Everything that can be refused is checked before anything is written.
+  // Everything that can be refused is checked before anything is written. No result may replace
+  // what the sweep reads.
+  engine::protect_input(config.file, "config");
+  engine::protect_input(config.scenario, "scenario");
   require_victims(scenario_);
   check_sweep_memory(config_, scenario_);
   claim_output_folder(config_, hash_);
@@ -243,7 +247,14 @@ SweepOutcome run_sweep(const SweepConfig& config, const SweepOptions& options) {
   if (options.shard && !(options.shard->count >= 1 && options.shard->index >= 0 && options.shard->index < options.shard->count))
     throw std::invalid_argument("shard " + std::to_string(options.shard->index) + "/" +
                                 std::to_string(options.shard->count) + ": expected 0 <= I < N");
+  for (const auto& other : options.reuse_from)
+    for (const char* f : {"records.jsonl", "references.json", "experiment.json"})
+      engine::protect_input(fs::path(other) / f, "--reuse-from");
   SweepContext context(config, options.threads, options.shared_runs, options.shared_run_bytes);  // validates, then claims the folder
+  // One lock per folder: shards share it, a full sweep holds it alone; each record file has its own.
+  if (options.log)
+    for (const std::string& w : scenario_warnings(context.scenario())) *options.log << "warning: " << w << "\n";
+  const FolderLock folder_lock(fs::path(config.output_dir) / "sweep.lock", options.shard.has_value());
   const FolderLock lock(records_file(config, options.shard) + ".lock");
   remove_stale_temporaries(config.output_dir);
 
@@ -341,6 +352,7 @@ SweepOutcome merge_sweep(const SweepConfig& config, const SweepOptions& options)
                                " is missing (" + records_file(config, Shard{i, count}) + ")");
 
   SweepContext context(config, options.threads, options.shared_runs, options.shared_run_bytes);
+  const FolderLock folder_lock(dir / "sweep.lock");
   const FolderLock lock(records_file(config, std::nullopt) + ".lock");
   const auto cells = enumerate_cells(config);
   RecordStore merged(records_file(config, std::nullopt));

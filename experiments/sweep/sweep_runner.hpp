@@ -100,6 +100,7 @@ class SweepContext {
   const SharedRuns& shared() const { return *shared_; }
   const SweepConfig& config() const { return config_; }
   const std::string& scenario_hash() const { return hash_; }
+  const models::Scenario& scenario() const { return scenario_; }
 
  private:
   const SweepConfig& config_;

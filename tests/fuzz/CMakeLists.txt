@@ -2,7 +2,8 @@
 # (clang): the libraries are then compiled with -fsanitize=fuzzer-no-link,address,undefined (top
 # level CMakeLists.txt) and each target links libFuzzer's main with -fsanitize=fuzzer.
 # scripts/fuzz.sh builds the target macdec_fuzzers and runs each for a bounded time.
-set(macdec_fuzz_parsers dataset controller scenario sweep_config trace records dpomdp)
+# ... and gnuplot: the figure scripts' escaping (no emitted line can run a command).
+set(macdec_fuzz_parsers dataset controller scenario sweep_config trace records dpomdp gnuplot)
 add_custom_target(macdec_fuzzers)
 foreach(parser ${macdec_fuzz_parsers})
   add_executable(fuzz_${parser} fuzz_${parser}.cpp)
