@@ -5,8 +5,9 @@
 // target (threads, shards, MPI ranks) never write into each other's temporary.
 //
 // Only a regular file (or nothing) is ever replaced (engine/output_path.hpp): "-" and
-// /dev/stdout go to standard output, an existing character device or FIFO is written through,
-// a directory or other special file is refused. Temporaries are registered with
+// /dev/stdout go to standard output, an existing character device is written through, a FIFO,
+// directory or other special file is refused, and so is a path that is or leads to a protected
+// input (engine::protect_input). Temporaries are registered with
 // engine/temp_files.hpp, so SIGINT and SIGTERM remove them too.
 #include <filesystem>
 #include <string>

@@ -22,8 +22,8 @@ struct ChildResult {
   bool started = false;  // false: fork or exec failed (error says why)
   int exit_code = -1;    // the exit status when it exited normally
   int signal = 0;        // the signal that ended it, if any
-  bool timed_out = false;  // killed at timeout_seconds
   std::string error;
+  bool timed_out = false;  // killed at timeout_seconds
   bool ok() const { return started && signal == 0 && exit_code == 0; }
 };
 

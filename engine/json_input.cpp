@@ -445,7 +445,7 @@ class StrictBuilder : public nlohmann::json_sax<json> {
   bool key(string_t& k) override {
     Frame& f = frames_.back();
     f.key = k;
-    const std::size_t at = offset();
+    const std::size_t at = key_start();
     const auto [it, fresh] = f.key_offsets.emplace(k, at);
     if (!fresh) {
       first_key_offset = it->second;
@@ -487,6 +487,18 @@ class StrictBuilder : public nlohmann::json_sax<json> {
     std::map<std::string, std::size_t, std::less<>> key_offsets;  // objects: where each key was
   };
   std::size_t offset() const { return static_cast<std::size_t>(*furthest_ - base_); }
+  // Just past the opening quote of the key the parser has read (it stops right after the
+  // closing quote): a quote preceded by an even number of backslashes.
+  std::size_t key_start() const {
+    std::size_t j = offset() >= 2 ? offset() - 2 : 0;
+    for (; j > 0; --j) {
+      if (base_[j] != '"') continue;
+      std::size_t slashes = 0;
+      while (slashes < j && base_[j - 1 - slashes] == '\\') ++slashes;
+      if (slashes % 2 == 0) break;
+    }
+    return j + 1;
+  }
   void next_element() {
     if (!frames_.empty() && frames_.back().array) {
       if (!frames_.back().fresh) ++frames_.back().index;
@@ -552,11 +564,35 @@ std::pair<std::size_t, std::size_t> line_and_column(std::string_view text, std::
 
 }  // namespace
 
+void release_json(json& value) noexcept {
+  if (value.is_array()) {
+    auto& items = value.get_ref<json::array_t&>();
+    while (!items.empty()) {
+      release_json(items.back());
+      items.pop_back();
+    }
+  } else if (value.is_object()) {
+    auto& fields = value.get_ref<json::object_t&>();
+    while (!fields.empty()) {
+      release_json(fields.begin()->second);
+      fields.erase(fields.begin());
+    }
+  }
+}
+
 json parse_json_text(std::string_view text, const std::string& file, std::size_t line) {
   const char* furthest = text.data();
   StrictBuilder builder(&furthest);
   const TrackedIterator first(text.data(), &furthest), last(text.data() + text.size(), &furthest);
-  if (json::sax_parse(first, last, &builder)) return std::move(builder.root);
+  bool ok = false;
+  try {
+    ok = json::sax_parse(first, last, &builder);
+  } catch (const std::bad_alloc&) {
+    release_json(builder.root);  // what nlohmann's destructor would allocate for, done without
+    throw;
+  }
+  if (ok) return std::move(builder.root);
+  release_json(builder.root);
   const auto [text_line, column] = line_and_column(text, builder.position);
   const std::size_t shown_line = line > 0 ? line + text_line - 1 : text_line;
   if (builder.duplicate()) {

@@ -184,6 +184,23 @@ inline constexpr std::size_t kMaxJsonDepth = 64;
 // the text), the field where parsing stopped and the column.
 nlohmann::json parse_json_text(std::string_view text, const std::string& file, std::size_t line = 0);
 
+// Empties `value` without allocating. nlohmann's destructor moves the items of an array into a
+// stack vector of the same size first, which under memory pressure throws std::bad_alloc from a
+// destructor (std::terminate); readers of large documents tear them down with this instead.
+void release_json(nlohmann::json& value) noexcept;
+
+// A scope guard that releases a document with release_json when it ends, errors included.
+class JsonTeardown {
+ public:
+  explicit JsonTeardown(nlohmann::json& value) : value_(value) {}
+  ~JsonTeardown() { release_json(value_); }
+  JsonTeardown(const JsonTeardown&) = delete;
+  JsonTeardown& operator=(const JsonTeardown&) = delete;
+
+ private:
+  nlohmann::json& value_;
+};
+
 // Reads and parses a whole JSON file: a missing file, a directory or a syntax error is an
 // InputError naming it.
 nlohmann::json read_json_file(const std::filesystem::path& path);

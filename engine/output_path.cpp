@@ -195,9 +195,6 @@ bool same_file(const fs::path& a, const fs::path& b) {
 }
 
 void check_outputs(const std::vector<NamedPath>& outputs, const std::vector<NamedPath>& inputs) {
-  // The inputs stay protected while the command runs: a write that would replace one (a
-  // symlink created meanwhile) is refused at write time too.
-  for (const auto& in : inputs) protect_input(in.path, in.what);
   std::vector<OutputTarget> targets;
   for (const auto& o : outputs) targets.push_back(check_output(o.path, o.what));
   for (std::size_t i = 0; i < outputs.size(); ++i) {
@@ -211,6 +208,9 @@ void check_outputs(const std::vector<NamedPath>& outputs, const std::vector<Name
         throw OutputError(outputs[j].what + " " + outputs[j].path.string() + " and " + outputs[i].what + " " +
                           outputs[i].path.string() + " are the same file");
   }
+  // The inputs stay protected while the command runs: a write that would replace one (through
+  // a symlink created meanwhile) is refused at write time too.
+  for (const auto& in : inputs) protect_input(in.path, in.what);
 }
 
 }  // namespace engine

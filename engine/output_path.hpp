@@ -25,7 +25,7 @@ class OutputError : public std::runtime_error {
 enum class OutputKind {
   file,             // created or replaced atomically (temporary + rename)
   standard_output,  // "-", /dev/stdout
-  stream,           // an existing character device or FIFO, written through
+  stream,           // an existing character device, written through
 };
 
 struct OutputTarget {

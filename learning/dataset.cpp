@@ -274,7 +274,8 @@ Dataset load_dataset(const std::filesystem::path& path, const std::optional<std:
     if (got == engine::LineRead::unterminated) source.fail("", "the last line is not terminated (truncated file?)");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty()) source.fail("", "empty line");
-    const json doc = engine::parse_json_text(line, file, source.line);
+    json doc = engine::parse_json_text(line, file, source.line);
+    const engine::JsonTeardown teardown(doc);  // a record's tree goes without allocating
     if (!have_header) {
       data.header = parse_header(doc, expected_hash, source);
       data.episodes.reserve(std::min<std::size_t>(data.header.episode_count, 1'000'000));

@@ -119,9 +119,9 @@ std::vector<ReferenceRow> reusable_references(const SweepConfig& config, const s
 
 void check_folder_files(const fs::path& dir) {
   std::error_code ec;
+  // (The folder itself, or its cache/, may be a link to a folder elsewhere: its files are
+  // what is written.)
   for (const fs::path& d : {dir, dir / "cache"}) {
-    if (fs::is_symlink(fs::symlink_status(d, ec)))
-      throw engine::OutputError(d.string() + ": is a symbolic link; a sweep writes only into a folder of its own (remove it)");
     if (!fs::is_directory(d, ec)) continue;
     for (const auto& entry : fs::directory_iterator(d, ec)) {
       const fs::path p = entry.path();
@@ -224,9 +224,12 @@ void check_records_file(const std::string& file, const std::vector<CellKey>& cel
   const std::set<CellKey> grid(cells.begin(), cells.end());
   std::string line;
   engine::JsonSource source{file};
-  while (std::getline(in, line)) {
+  for (engine::LineRead got; (got = engine::read_line(in, line)) != engine::LineRead::end;) {
     ++source.line;
-    if (in.eof()) break;  // partial last line: dropped on load
+    if (got == engine::LineRead::unterminated) break;  // partial last line: dropped on load
+    if (got == engine::LineRead::too_long)
+      source.fail("", "a record longer than " + std::to_string(engine::kMaxRecordBytes >> 20) +
+                          " MiB (the limit of a record line); refusing to parse it");
     const CellRecord r = record_from_json(engine::parse_json_text(line, file, source.line), source);
     if (!grid.count(r.key))
       source.fail("", "the record of " + to_string(r.key) + " is not a cell of this sweep's grid");

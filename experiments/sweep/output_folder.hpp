@@ -5,8 +5,9 @@
 //    path, the scenario's content hash and the program version. A resume whose experiment
 //    differs in any of them is refused; a folder that was moved, or an --output-dir spelled
 //    differently (trailing slash, relative path), is the same experiment.
-//  - An exclusive flock on a lock file per record file: a second sweep into the same folder
-//    (same records) refuses at once with a clear message instead of doing all the work again.
+//  - One flock per folder (sweep.lock: exclusive for a full sweep or a merge, shared by the
+//    shards) and one per record file: a second sweep into the same folder, or a shard beside a
+//    full sweep, refuses at once with a clear message instead of doing all the work again.
 //  - Stale temporaries (`*.tmp.<pid>.*` of a process that no longer runs) are removed.
 //  - The records are checked line by line against the grid.
 #include <filesystem>
@@ -76,7 +77,7 @@ void check_sweep_memory(const SweepConfig& config, const models::Scenario& scena
 std::vector<ReferenceRow> read_references_file(const std::string& file, const SweepConfig& config);
 
 // Refuses (engine::OutputError) a folder holding a symbolic link, FIFO, socket or device among
-// its files or in cache/, or a file the sweep reads (engine::protect_input): the sweep replaces
+// its files or those of cache/, or a file the sweep reads (engine::protect_input): the sweep replaces
 // its files in place and never writes through a link or over an input.
 void check_folder_files(const std::filesystem::path& dir);
 

@@ -20,6 +20,8 @@ namespace fs = std::filesystem;
 struct Run {
   int code = -1;
   std::string out, err;
+  bool timed_out = false;  // killed at the timeout: a hang
+  int signal = 0;          // what ended it, if a signal did (SIGABRT: an abort)
 };
 
 inline std::string slurp(const fs::path& p) {
@@ -48,8 +50,9 @@ inline fs::path scratch(const std::string& name) {
   return dir;
 }
 
-// Runs `macdec args...` in `cwd` (default: the source folder).
-inline Run macdec(const std::vector<std::string>& args, const fs::path& cwd = MACDEC_SOURCE_DIR) {
+// Runs `macdec args...` in `cwd` (default: the source folder), killed after `timeout` seconds
+// (no test may hang).
+inline Run macdec(const std::vector<std::string>& args, const fs::path& cwd = MACDEC_SOURCE_DIR, double timeout = 300) {
   static int counter = 0;
   const fs::path logs = fs::temp_directory_path() / ("macdec_safety_" + std::to_string(::getpid()));
   fs::create_directories(logs);
@@ -61,9 +64,12 @@ inline Run macdec(const std::vector<std::string>& args, const fs::path& cwd = MA
   p.working_directory = cwd;
   p.stdout_file = out;
   p.stderr_file = err;
+  p.timeout_seconds = timeout;
   const engine::ChildResult r = engine::run_child(p);
   Run run;
   run.code = r.started && r.signal == 0 ? r.exit_code : -1;
+  run.timed_out = r.timed_out;
+  run.signal = r.signal;
   run.out = slurp(out);
   run.err = slurp(err);
   return run;

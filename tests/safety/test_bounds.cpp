@@ -176,7 +176,7 @@ TEST_CASE("option --Q values that cannot be allocated are refused up front with 
   CHECK_NOTHROW(learning::check_learning_memory(agents, 1, 1, 8, "--Q"));
 }
 
-TEST_CASE("a sweep grid.Q that cannot be allocated is refused naming grid.Q", "[safety][bounds]") {
+TEST_CASE("a sweep grid.Q x grid.M that cannot be allocated is refused naming grid.M", "[safety][bounds]") {
   json c = tiny_sweep(scratch("sweep_big_q") / "out");
   c["grid"]["Q"] = {64};
   c["grid"]["M"] = {64};
@@ -186,7 +186,9 @@ TEST_CASE("a sweep grid.Q that cannot be allocated is refused naming grid.Q", "[
   // 3 UGVs and a UAV, 648 observations: the estimate against this machine's memory.
   const std::vector<learning::AgentSpec> agents{{"ugv", 648, 7}, {"ugv", 648, 7}, {"ugv", 648, 7}, {"uav", 648, 6}};
   if (learning::learning_bytes(agents, 64, 64, 8) > learning::physical_memory_bytes())
-    CHECK_THROWS_WITH(experiments::check_sweep_memory(config, scenario), Catch::Contains("big.json: grid.Q 64"));
+    // One slot of 64 nodes fits: the 64 slots (grid.M) are what is too many (issue 21).
+    CHECK_THROWS_WITH(experiments::check_sweep_memory(config, scenario),
+                      Catch::Contains("big.json: grid.M 64 (with grid.Q 64): learning 64 slot(s)"));
   c["grid"]["Q"] = {2};
   CHECK_NOTHROW(experiments::check_sweep_memory(experiments::parse_sweep_config(c, "small.json"), scenario));
 }

@@ -86,15 +86,24 @@ TEST_CASE("a socket is refused", "[safety][outputs]") {
   ::close(fd);
 }
 
-TEST_CASE("a FIFO is written through as a stream", "[safety][outputs]") {
+TEST_CASE("a FIFO is refused and never opened, with or without a reader", "[safety][outputs]") {
   const fs::path dir = scratch("fifo");
   const fs::path fifo = dir / "pipe";
   REQUIRE(::mkfifo(fifo.c_str(), 0644) == 0);
-  std::string got;
-  std::thread reader([&] { got = slurp(fifo); });
-  engine::write_file_atomically(fifo, "through the pipe");
-  reader.join();
-  CHECK(got == "through the pipe");
+  const std::string expected =
+      fifo.string() + ": is a FIFO (named pipe); a result is a file, never written into a pipe (use - for standard output)";
+  try {
+    engine::write_file_atomically(fifo, "never");
+    FAIL("a FIFO was accepted");
+  } catch (const engine::OutputError& e) {
+    CHECK(std::string(e.what()) == expected);
+  }
+  try {
+    engine::check_output(fifo, "--out");
+    FAIL("a FIFO was accepted");
+  } catch (const engine::OutputError& e) {
+    CHECK(std::string(e.what()) == "--out " + expected);
+  }
   CHECK(fs::is_fifo(fifo));
 }
 
