@@ -5,8 +5,9 @@
 // target (threads, shards, MPI ranks) never write into each other's temporary.
 //
 // Only a regular file (or nothing) is ever replaced (engine/output_path.hpp): "-" and
-// /dev/stdout go to standard output, an existing character device or FIFO is written through,
-// a directory or other special file is refused. Temporaries are registered with
+// /dev/stdout go to standard output, an existing character device is written through, a FIFO,
+// directory or other special file is refused, and so is a path that is or leads to a protected
+// input (engine::protect_input). Temporaries are registered with
 // engine/temp_files.hpp, so SIGINT and SIGTERM remove them too.
 #include <filesystem>
 #include <string>
@@ -17,7 +18,9 @@ namespace engine {
 
 // Creates missing parent folders. Throws std::runtime_error (OutputError for a refused path)
 // naming the path on failure, after removing the temporary.
-void write_file_atomically(const std::filesystem::path& path, std::string_view content);
+// With through_symlink false (the files of an output folder), a path that is a symbolic link is
+// refused instead of written through.
+void write_file_atomically(const std::filesystem::path& path, std::string_view content, bool through_symlink = true);
 
 // Several outputs of one command that appear all together or not at all: commit() writes every
 // content to its temporary first and renames them only when all were written. A failure (or

@@ -2,6 +2,7 @@
 // or under a controller file epsilon-mixed with uniform valid macro-actions (--controller,
 // --epsilon; experiments/sar_episode_source.hpp), written as a dataset (JSON Lines, learning/DATASET_FORMAT.md). The file is identical byte
 // for byte whatever the thread count, and appears only when complete.
+#include <algorithm>
 #include <iostream>
 
 #include "engine/output_path.hpp"
@@ -15,11 +16,37 @@
 #include "experiments/sar_episode_source.hpp"
 #include "learning/controller_io.hpp"
 #include "learning/dataset.hpp"
+#include "learning/memory_estimate.hpp"
 
 namespace experiments::cli {
 
 bool has_problem_option(const std::vector<std::string>& args);  // experiments/dpomdp/dpomdp_commands.cpp
 int run_dpomdp_collect(const std::vector<std::string>& args);
+
+namespace {
+
+// The dataset is held in memory and written as one text: refuse a -K that cannot fit before
+// the episodes run, with the estimate (from the first episodes, collected here and dropped).
+void check_collection_memory(const models::Scenario& scenario, const CollectionRequest& request, engine::ThreadPool& pool) {
+  CollectionRequest probe = request;
+  probe.episodes = std::min<std::size_t>(request.episodes, 4);
+  if (probe.episodes == request.episodes) return;  // no more than the probe itself
+  const learning::Dataset sample = collect_dataset(scenario, "probe", probe, pool);
+  double bytes = 0.0;
+  for (const auto& e : sample.episodes)
+    // In memory, plus its line of text (at most ~64 characters per decision, ~40 per reward).
+    bytes += static_cast<double>(sizeof e) + static_cast<double>(e.decisions.size()) * (sizeof(e.decisions[0]) + 64.0) +
+             static_cast<double>(e.rewards.size()) * (sizeof(e.rewards[0]) + 40.0);
+  const double per_episode = bytes / static_cast<double>(sample.episodes.size());
+  const double need = per_episode * static_cast<double>(request.episodes), have = learning::physical_memory_bytes();
+  if (need > have)
+    throw UsageError("-K " + std::to_string(request.episodes) + ": collecting would need about " +
+                     learning::format_bytes(need) + " (about " + learning::format_bytes(per_episode) +
+                     " per episode, held in memory and written as text), more than the " +
+                     learning::format_bytes(have) + " of this machine; collect fewer episodes per file (--first-episode)");
+}
+
+}  // namespace
 
 int run_collect(const std::vector<std::string>& args) {
   if (has_problem_option(args)) return run_dpomdp_collect(args);  // a Dec-POMDP problem file
@@ -74,8 +101,10 @@ int run_collect(const std::vector<std::string>& args) {
   const models::Scenario scenario = models::load_scenario(request.scenario_path);
   require_victims(scenario);
   const std::string hash = scenario_hash(request.scenario_path);
+  for (const std::string& w : scenario_warnings(scenario)) std::cerr << "macdec collect: warning: " << w << "\n";
 
   engine::ThreadPool pool(threads);
+  check_collection_memory(scenario, request, pool);
   learning::Dataset data;
   if (with_controller) {
     const std::string file = vm["controller"].as<std::string>();

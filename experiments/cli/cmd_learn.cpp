@@ -22,6 +22,7 @@
 #include "learning/learner_registry.hpp"
 #include "learning/learning_data.hpp"
 #include "learning/memory_estimate.hpp"
+#include "experiments/data_collection.hpp"
 #include "models/scenario.hpp"
 
 namespace experiments::cli {
@@ -176,12 +177,14 @@ void load_learn_inputs(const po::variables_map& vm, const std::optional<std::str
                          ? r.fields["poem"]["e_step_chunks"].get<int>()
                          : learning::defaults::e_step_chunks;
   try {
-    learning::check_learning_memory(train.header.agents, r.nodes, p.slots, chunks, "--Q");
+    learning::check_learning_memory(train.header.agents, r.nodes, p.slots, chunks, "--Q", "--M");
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
   in.train_data = learning::prepare(train);
   in.eval_data = learning::prepare(eval);
+  if (vm.count("scenario"))
+    require_scenario_of_data(vm["scenario"].as<std::string>(), "--scenario", train.header.scenario_hash, in.train_file);
 }
 
 json learn_log(const LearnRequest& r, const PreparedLearn& p, const LearnInputs& in, const learning::LearnerResult& result,
