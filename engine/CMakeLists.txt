@@ -11,6 +11,7 @@ add_library(macdec_engine
   temp_files.cpp
   child_process.cpp
   text_file.cpp
+  input_error.cpp
   json_input.cpp
   gnuplot_text.cpp
 )

@@ -14,16 +14,6 @@ using nlohmann::json;
 
 namespace {
 
-std::string error_text(const std::string& file, const std::string& path, const std::string& message, std::size_t line) {
-  // One line of bounded length, whatever the input held (a key of a megabyte, a newline in a
-  // file name).
-  std::string s = one_line(file, 4096);  // a whole path (PATH_MAX)
-  if (line > 0) s += ":" + std::to_string(line);
-  s += ": ";
-  if (!path.empty()) s += one_line(path, kMaxMessagePart) + ": ";
-  return s + one_line(message, 2 * kMaxMessagePart);
-}
-
 // The path of an error about a view: the root is named, never left blank.
 const std::string& shown(const std::string& path) {
   static const std::string top = "(top level)";
@@ -119,27 +109,6 @@ void check_array(const json& v, std::size_t min_size, std::size_t max_size, Fail
 
 }  // namespace
 
-std::string one_line(std::string_view text, std::size_t max_length) {
-  static const char hex[] = "0123456789abcdef";
-  std::string out;
-  for (const char ch : text) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c == '\n') out += "\\n";
-    else if (c == '\t') out += "\\t";
-    else if (c < 0x20 || c == 0x7f) (out += "\\x") += {hex[c >> 4], hex[c & 15]};
-    else out += ch;
-    if (out.size() > max_length) break;
-  }
-  if (out.size() > max_length) {
-    out.resize(max_length > 3 ? max_length - 3 : 0);
-    // Not in the middle of a UTF-8 sequence.
-    while (!out.empty() && (static_cast<unsigned char>(out.back()) & 0xC0) == 0x80) out.pop_back();
-    if (!out.empty() && static_cast<unsigned char>(out.back()) >= 0xC0) out.pop_back();
-    out += "...";
-  }
-  return out;
-}
-
 std::string utf8_problem(std::string_view text) {
   static const char hex[] = "0123456789ABCDEF";
   std::size_t i = 0;
@@ -162,13 +131,6 @@ std::string utf8_problem(std::string_view text) {
   }
   return {};
 }
-
-InputError::InputError(std::string file, std::string path, std::string message, std::size_t line)
-    : std::runtime_error(error_text(file, path, message, line)),
-      file_(std::move(file)),
-      path_(std::move(path)),
-      message_(std::move(message)),
-      line_(line) {}
 
 void JsonSource::fail(const std::string& path, const std::string& message) const {
   throw InputError(file, path, message, line);

@@ -1,6 +1,6 @@
 #include "engine/text_file.hpp"
 
-#include "engine/json_input.hpp"
+#include "engine/input_error.hpp"
 
 #include <cerrno>
 #include <cstring>

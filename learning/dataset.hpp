@@ -12,6 +12,7 @@
 
 #include "engine/episode.hpp"
 #include "engine/json_input.hpp"
+#include "learning/agent_spec.hpp"
 #include "learning/dataset_rule_error.hpp"
 
 namespace learning {
@@ -20,22 +21,6 @@ namespace learning {
 // of version 1 still load and carry no sets.
 inline constexpr int kDatasetFormatVersion = 2;
 inline constexpr int kOldestDatasetFormatVersion = 1;
-
-// valid[o * actions + m] != 0: macro-action m is in the initiation set of observation o.
-// Empty: the sets are not known (every macro-action counts as valid).
-using ValidMask = std::vector<std::uint8_t>;
-
-struct AgentSpec {
-  AgentSpec() = default;
-  AgentSpec(std::string type_name, int observation_count, int action_count, ValidMask valid_sets = {})
-      : type(std::move(type_name)), observations(observation_count), actions(action_count), valid(std::move(valid_sets)) {}
-  std::string type;      // agent type name, e.g. "uav"
-  int observations = 1;  // |O_n|
-  int actions = 1;       // |M_n|
-  ValidMask valid;       // observations x actions, or empty
-  bool has_valid_sets() const { return !valid.empty(); }
-  friend bool operator==(const AgentSpec&, const AgentSpec&) = default;
-};
 
 struct DatasetHeader {
   int format_version = kDatasetFormatVersion;

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "learning/dataset.hpp"
+#include "learning/agent_spec.hpp"
 
 namespace learning {
 

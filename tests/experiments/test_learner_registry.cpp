@@ -151,6 +151,16 @@ TEST_CASE("a sweep with awr and mcem: simulated episodes, learning curves, and m
     }
   }
   CHECK(mcem_cells == 4);  // 2 repetitions x 2 Q
+  // "beats the frequency baseline" and "beats the expert" for every learner on its own; the
+  // baseline is not compared with itself.
+  std::set<std::string> claim_ids;
+  for (const auto& c : json::parse(std::ifstream(dir / "claims.json"))) claim_ids.insert(c.at("id").get<std::string>());
+  for (const char* learner : {"poem", "awr", "mcem", "isem-rollouts"}) {
+    CHECK(claim_ids.count(std::string("frequency/") + learner) == 1);
+    CHECK(claim_ids.count(std::string("expert/") + learner) == 1);
+  }
+  CHECK(claim_ids.count("expert/frequency") == 1);
+  CHECK(claim_ids.count("frequency/frequency") == 0);
   CHECK(fs::exists(dir / "fig_learning_curve.svg"));
   std::ifstream gp(dir / "fig_onpolicy_value_q.gp");
   std::stringstream text;
