@@ -1,7 +1,7 @@
 # Regenerate with: gnuplot fig_onpolicy_value_b.gp (run inside this folder)
-set title "quick: on-policy value vs K (|Q_n| = 3, M = 4), cf. Fig. 2(b)" noenhanced
-set xlabel "training episodes K" noenhanced
-set ylabel "on-policy value (mean discounted return)" noenhanced
+set title 'quick: on-policy value vs K (|Q_n| = 3, M = 4), cf. Fig. 2(b)' noenhanced
+set xlabel 'training episodes K' noenhanced
+set ylabel 'on-policy value (mean discounted return)' noenhanced
 set key below maxrows 4 noenhanced
 set grid
 set linetype 1 lc rgb '#1f77b4'
@@ -23,17 +23,18 @@ set linetype 16 lc rgb '#000000'
 set linetype cycle 16
 set logscale x 2
 set xrange [20:125]
+set xtics (25, 100)
 set terminal pngcairo size 1000,700 noenhanced
 set output 'fig_onpolicy_value_b.png'
-plot 'fig_onpolicy_value_b.dat' index 0 using ($1*0.962500):2:3 with yerrorlines lw 2 title "PoEM rho=0.5", \
-     'fig_onpolicy_value_b.dat' index 1 using ($1*0.977500):2:3 with yerrorlines lw 2 title "PoEM rho=0.85", \
-     'fig_onpolicy_value_b.dat' index 2 using ($1*0.992500):2:3 with yerrorlines lw 2 title "frequency baseline rho=0.5", \
-     'fig_onpolicy_value_b.dat' index 3 using ($1*1.007500):2:3 with yerrorlines lw 2 title "frequency baseline rho=0.85", \
-     'fig_onpolicy_value_b.dat' index 4 using ($1*1.022500):2:3 with yerrorlines lw 2 title "iSEM (select by eq. 1) rho=0.5", \
-     'fig_onpolicy_value_b.dat' index 5 using ($1*1.037500):2:3 with yerrorlines lw 2 title "iSEM (select by eq. 1) rho=0.85", \
-     1.454622 with lines dt 3 lw 1 title "expert (on-policy)", \
-     0.090719 with lines dt 3 lw 1 title "behaviour rho=0.5 (on-policy)", \
-     1.153929 with lines dt 3 lw 1 title "behaviour rho=0.85 (on-policy)"
+plot 'fig_onpolicy_value_b.dat' index 0 using ($1*0.962500):2:3 with yerrorlines lw 2 title 'PoEM rho=0.5 [simulated episodes 0]', \
+     'fig_onpolicy_value_b.dat' index 1 using ($1*0.977500):2:3 with yerrorlines lw 2 title 'PoEM rho=0.85 [simulated episodes 0]', \
+     'fig_onpolicy_value_b.dat' index 2 using ($1*0.992500):2:3 with yerrorlines lw 2 title 'frequency baseline rho=0.5 [simulated episodes 0]', \
+     'fig_onpolicy_value_b.dat' index 3 using ($1*1.007500):2:3 with yerrorlines lw 2 title 'frequency baseline rho=0.85 [simulated episodes 0]', \
+     'fig_onpolicy_value_b.dat' index 4 using ($1*1.022500):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) rho=0.5 [simulated episodes 0]', \
+     'fig_onpolicy_value_b.dat' index 5 using ($1*1.037500):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) rho=0.85 [simulated episodes 0]', \
+     1.454622 with lines dt 3 lw 1 title 'expert (on-policy)', \
+     0.090719 with lines dt 3 lw 1 title 'behaviour rho=0.5 (on-policy)', \
+     1.153929 with lines dt 3 lw 1 title 'behaviour rho=0.85 (on-policy)'
 set terminal svg size 1000,700 dynamic noenhanced
 set output 'fig_onpolicy_value_b.svg'
 replot

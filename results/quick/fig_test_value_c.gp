@@ -1,7 +1,7 @@
 # Regenerate with: gnuplot fig_test_value_c.gp (run inside this folder)
-set title "quick: test value vs M (|Q_n| = 3, K = 100), cf. Fig. 2(c)" noenhanced
-set xlabel "iSEM threads M" noenhanced
-set ylabel "test (hold-out) value, eq. 1" noenhanced
+set title 'quick: test value vs M (|Q_n| = 3, K = 100), cf. Fig. 2(c)' noenhanced
+set xlabel 'iSEM threads M' noenhanced
+set ylabel 'test (hold-out) value, eq. 1' noenhanced
 set key below maxrows 4 noenhanced
 set grid
 set linetype 1 lc rgb '#1f77b4'
@@ -23,17 +23,18 @@ set linetype 16 lc rgb '#000000'
 set linetype cycle 16
 set logscale x 2
 set xrange [0.8:5]
+set xtics (1, 4)
 set terminal pngcairo size 1000,700 noenhanced
 set output 'fig_test_value_c.png'
-plot 'fig_test_value_c.dat' index 0 using ($1*0.992500):2:3 with yerrorlines lw 2 title "iSEM (select by eq. 1) rho=0.5", \
-     'fig_test_value_c.dat' index 1 using ($1*1.007500):2:3 with yerrorlines lw 2 title "iSEM (select by eq. 1) rho=0.85", \
-     0.000000 with lines dt 2 lw 2 title "PoEM rho=0.5 (M = 1)", \
-     0.000000 with lines dt 2 lw 2 title "PoEM rho=0.85 (M = 1)", \
-     0.000000 with lines dt 2 lw 2 title "frequency baseline rho=0.5", \
-     0.811311 with lines dt 2 lw 2 title "frequency baseline rho=0.85", \
-     1.454622 with lines dt 3 lw 1 title "expert (on-policy)", \
-     0.090719 with lines dt 3 lw 1 title "behaviour rho=0.5 (on-policy)", \
-     1.153929 with lines dt 3 lw 1 title "behaviour rho=0.85 (on-policy)"
+plot 'fig_test_value_c.dat' index 0 using ($1*0.992500):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) rho=0.5 [simulated episodes 0]', \
+     'fig_test_value_c.dat' index 1 using ($1*1.007500):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) rho=0.85 [simulated episodes 0]', \
+     0.000000 with lines dt 2 lw 2 title 'PoEM rho=0.5 [simulated episodes 0] (M = 1)', \
+     0.000000 with lines dt 2 lw 2 title 'PoEM rho=0.85 [simulated episodes 0] (M = 1)', \
+     0.000000 with lines dt 2 lw 2 title 'frequency baseline rho=0.5 [simulated episodes 0]', \
+     0.811311 with lines dt 2 lw 2 title 'frequency baseline rho=0.85 [simulated episodes 0]', \
+     1.454622 with lines dt 3 lw 1 title 'expert (on-policy)', \
+     0.090719 with lines dt 3 lw 1 title 'behaviour rho=0.5 (on-policy)', \
+     1.153929 with lines dt 3 lw 1 title 'behaviour rho=0.85 (on-policy)'
 set terminal svg size 1000,700 dynamic noenhanced
 set output 'fig_test_value_c.svg'
 replot

@@ -1,7 +1,7 @@
 # Regenerate with: gnuplot fig_onpolicy_value_q50.gp (run inside this folder)
-set title "iSEM selection: value vs |Q_n| (K = 500, M = 8, rho = 0.5) (on-policy)" noenhanced
-set xlabel "controller nodes |Q_n|" noenhanced
-set ylabel "on-policy value (mean discounted return)" noenhanced
+set title 'iSEM selection: value vs |Q_n| (K = 500, M = 8, rho = 0.5) (on-policy)' noenhanced
+set xlabel 'controller nodes |Q_n|' noenhanced
+set ylabel 'on-policy value (mean discounted return)' noenhanced
 set key below maxrows 4 noenhanced
 set grid
 set linetype 1 lc rgb '#1f77b4'
@@ -22,16 +22,17 @@ set linetype 15 lc rgb '#ff00ff'
 set linetype 16 lc rgb '#000000'
 set linetype cycle 16
 set xrange [0.5:10.5]
+set xtics (1, 10)
 set terminal pngcairo size 1000,700 noenhanced
 set output 'fig_onpolicy_value_q50.png'
-plot 'fig_onpolicy_value_q50.dat' index 0 using ($1+-0.270000):2:3 with yerrorlines lw 2 title "PoEM", \
-     'fig_onpolicy_value_q50.dat' index 1 using ($1+-0.135000):2:3 with yerrorlines lw 2 title "iSEM (select by WPDIS)", \
-     'fig_onpolicy_value_q50.dat' index 2 using ($1+0.000000):2:3 with yerrorlines lw 2 title "iSEM (select by clipped IS)", \
-     'fig_onpolicy_value_q50.dat' index 3 using ($1+0.135000):2:3 with yerrorlines lw 2 title "iSEM (select by eq. 1)", \
-     'fig_onpolicy_value_q50.dat' index 4 using ($1+0.270000):2:3 with yerrorlines lw 2 title "iSEM (select by rollouts, not batch)", \
-     1.352315 with lines dt 2 lw 2 title "frequency baseline", \
-     1.442211 with lines dt 3 lw 1 title "expert (on-policy)", \
-     0.130867 with lines dt 3 lw 1 title "behaviour rho=0.5 (on-policy)"
+plot 'fig_onpolicy_value_q50.dat' index 0 using ($1+-0.270000):2:3 with yerrorlines lw 2 title 'PoEM [simulated episodes 0]', \
+     'fig_onpolicy_value_q50.dat' index 1 using ($1+-0.135000):2:3 with yerrorlines lw 2 title 'iSEM (select by WPDIS) [simulated episodes 0]', \
+     'fig_onpolicy_value_q50.dat' index 2 using ($1+0.000000):2:3 with yerrorlines lw 2 title 'iSEM (select by clipped IS) [simulated episodes 0]', \
+     'fig_onpolicy_value_q50.dat' index 3 using ($1+0.135000):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) [simulated episodes 0]', \
+     'fig_onpolicy_value_q50.dat' index 4 using ($1+0.270000):2:3 with yerrorlines lw 2 title 'iSEM (select by rollouts, not batch) [simulated episodes 13020-13640]', \
+     1.352315 with lines dt 2 lw 2 title 'frequency baseline [simulated episodes 0]', \
+     1.442211 with lines dt 3 lw 1 title 'expert (on-policy)', \
+     0.130867 with lines dt 3 lw 1 title 'behaviour rho=0.5 (on-policy)'
 set terminal svg size 1000,700 dynamic noenhanced
 set output 'fig_onpolicy_value_q50.svg'
 replot

@@ -1,7 +1,7 @@
 # Regenerate with: gnuplot fig_test_value_q.gp (run inside this folder)
-set title "tune temper: value vs |Q_n| (K = 500)" noenhanced
-set xlabel "controller nodes |Q_n|" noenhanced
-set ylabel "test (hold-out) value, eq. 1" noenhanced
+set title 'tune temper: value vs |Q_n| (K = 500)' noenhanced
+set xlabel 'controller nodes |Q_n|' noenhanced
+set ylabel 'test (hold-out) value, eq. 1' noenhanced
 set key below maxrows 4 noenhanced
 set grid
 set linetype 1 lc rgb '#1f77b4'
@@ -22,15 +22,16 @@ set linetype 15 lc rgb '#ff00ff'
 set linetype 16 lc rgb '#000000'
 set linetype cycle 16
 set xrange [0.5:10.5]
+set xtics (1, 10)
 set terminal pngcairo size 1000,700 noenhanced
 set output 'fig_test_value_q.png'
-plot 'fig_test_value_q.dat' index 0 using ($1+-0.067500):2:3 with yerrorlines lw 2 title "PoEM rho=0.5", \
-     'fig_test_value_q.dat' index 1 using ($1+0.067500):2:3 with yerrorlines lw 2 title "PoEM rho=0.85", \
-     -0.917199 with lines dt 2 lw 2 title "frequency baseline rho=0.5", \
-     1.243476 with lines dt 2 lw 2 title "frequency baseline rho=0.85", \
-     1.376895 with lines dt 3 lw 1 title "expert (on-policy)", \
-     0.086328 with lines dt 3 lw 1 title "behaviour rho=0.5 (on-policy)", \
-     1.074849 with lines dt 3 lw 1 title "behaviour rho=0.85 (on-policy)"
+plot 'fig_test_value_q.dat' index 0 using ($1+-0.067500):2:3 with yerrorlines lw 2 title 'PoEM rho=0.5 [simulated episodes 0]', \
+     'fig_test_value_q.dat' index 1 using ($1+0.067500):2:3 with yerrorlines lw 2 title 'PoEM rho=0.85 [simulated episodes 0]', \
+     -0.917199 with lines dt 2 lw 2 title 'frequency baseline rho=0.5 [simulated episodes 0]', \
+     1.243476 with lines dt 2 lw 2 title 'frequency baseline rho=0.85 [simulated episodes 0]', \
+     1.376895 with lines dt 3 lw 1 title 'expert (on-policy)', \
+     0.086328 with lines dt 3 lw 1 title 'behaviour rho=0.5 (on-policy)', \
+     1.074849 with lines dt 3 lw 1 title 'behaviour rho=0.85 (on-policy)'
 set terminal svg size 1000,700 dynamic noenhanced
 set output 'fig_test_value_q.svg'
 replot
