@@ -4,6 +4,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "learning/learners/awr_learner.hpp"
+
 #include "learning/awr.hpp"
 #include "learning/learner_registry.hpp"
 
@@ -14,7 +16,7 @@ namespace {
 struct AwrLearnerSettings final : LearnerSettings {
   AwrSettings awr;
   nlohmann::json to_json() const override {
-    return {{"awr", {{"beta", awr.beta}, {"w_max", awr.w_max}, {"greedy", awr.greedy}}}};
+    return {{"awr", awr_section_json(awr)}};
   }
 };
 
@@ -31,12 +33,7 @@ class AwrLearner final : public Learner {
   }
   std::shared_ptr<const LearnerSettings> parse(const SectionLookup& sections) const override {
     auto s = std::make_shared<AwrLearnerSettings>();
-    if (const engine::JsonObject* a = sections("awr")) {
-      a->only({"beta", "w_max", "greedy"});
-      s->awr.beta = a->number_or("beta", s->awr.beta, engine::Interval::positive());
-      s->awr.w_max = a->number_or("w_max", s->awr.w_max, engine::Interval::positive(1e300));
-      s->awr.greedy = a->boolean_or("greedy", s->awr.greedy);
-    }
+    s->awr = parse_awr_section(sections("awr"));
     return s;
   }
   LearnerResult learn(const LearnerSettings& settings, const LearnerRun& run) const override {
@@ -47,6 +44,20 @@ class AwrLearner final : public Learner {
 };
 
 }  // namespace
+
+AwrSettings parse_awr_section(const engine::JsonObject* a) {
+  AwrSettings s;
+  if (a == nullptr) return s;
+  a->only({"beta", "w_max", "greedy"});
+  s.beta = a->number_or("beta", s.beta, engine::Interval::positive());
+  s.w_max = a->number_or("w_max", s.w_max, engine::Interval::positive(1e300));
+  s.greedy = a->boolean_or("greedy", s.greedy);
+  return s;
+}
+
+nlohmann::json awr_section_json(const AwrSettings& s) {
+  return {{"beta", s.beta}, {"w_max", s.w_max}, {"greedy", s.greedy}};
+}
 
 std::unique_ptr<Learner> make_awr_learner() { return std::make_unique<AwrLearner>(); }
 

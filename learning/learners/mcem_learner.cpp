@@ -10,6 +10,7 @@
 #include "learning/controller_io.hpp"
 #include "learning/frequency_baseline.hpp"
 #include "learning/learner_registry.hpp"
+#include "learning/learners/awr_learner.hpp"
 #include "learning/mcem.hpp"
 #include "learning/valid_sets.hpp"
 
@@ -33,7 +34,7 @@ struct McemLearnerSettings final : LearnerSettings {
               {"em_steps", mcem.em_steps},
               {"validation_episodes", mcem.validation_episodes},
               {"noise", mcem.noise}}},
-            {"awr", {{"beta", awr.beta}, {"w_max", awr.w_max}, {"greedy", awr.greedy}}}};
+            {"awr", awr_section_json(awr)}};
   }
 };
 
@@ -89,12 +90,7 @@ class McemLearner final : public Learner {
           m->integer_or("validation_episodes", static_cast<std::int64_t>(s->mcem.validation_episodes), 1, 10'000'000));
       s->mcem.noise = m->number_or("noise", s->mcem.noise, 0.0, 1.0);
     }
-    if (const engine::JsonObject* a = sections("awr")) {
-      a->only({"beta", "w_max", "greedy"});
-      s->awr.beta = a->number_or("beta", s->awr.beta, engine::Interval::positive());
-      s->awr.w_max = a->number_or("w_max", s->awr.w_max, engine::Interval::positive(1e300));
-      s->awr.greedy = a->boolean_or("greedy", s->awr.greedy);
-    }
+    s->awr = parse_awr_section(sections("awr"));
     return s;
   }
   LearnerResult learn(const LearnerSettings& settings, const LearnerRun& run) const override {
