@@ -1,3 +1,4 @@
+#include "learning/valid_sets.hpp"
 #include "learning/awr.hpp"
 
 #include <algorithm>
@@ -35,15 +36,7 @@ void set_row(Eigen::Ref<Eigen::RowVectorXd> row, const double* totals, bool gree
     }
     return;
   }
-  Eigen::Index valid = 0;
-  if (mask)
-    for (Eigen::Index m = 0; m < M; ++m) valid += mask[m] ? 1 : 0;
-  if (valid == 0) {
-    row.setConstant(1.0 / static_cast<double>(M));
-    return;
-  }
-  for (Eigen::Index m = 0; m < M; ++m)
-    if (mask[m]) row(m) = 1.0 / static_cast<double>(valid);
+  set_uniform_over_valid(row, mask);
 }
 
 }  // namespace

@@ -1,3 +1,4 @@
+#include "learning/valid_sets.hpp"
 #include "learning/frequency_baseline.hpp"
 
 #include <stdexcept>
@@ -22,21 +23,12 @@ int most_frequent(const std::vector<std::size_t>& counts, std::size_t begin, std
 // Probability 1 on `chosen`, or (chosen = -1) uniform over the valid entries of `mask`
 // (all entries when mask is null or has none valid).
 void set_row(Eigen::Ref<Eigen::RowVectorXd> row, int chosen, const std::uint8_t* mask) {
-  const auto M = row.size();
   row.setZero();
   if (chosen >= 0) {
     row(chosen) = 1.0;
     return;
   }
-  Eigen::Index valid = 0;
-  if (mask)
-    for (Eigen::Index m = 0; m < M; ++m) valid += mask[m] ? 1 : 0;
-  if (valid == 0) {
-    row.setConstant(1.0 / static_cast<double>(M));
-    return;
-  }
-  for (Eigen::Index m = 0; m < M; ++m)
-    if (mask[m]) row(m) = 1.0 / static_cast<double>(valid);
+  set_uniform_over_valid(row, mask);
 }
 
 }  // namespace

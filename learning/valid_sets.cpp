@@ -100,4 +100,18 @@ JointController executed_controller(const JointController& controller, const Lea
   return out;
 }
 
+void set_uniform_over_valid(Eigen::Ref<Eigen::RowVectorXd> row, const std::uint8_t* mask) {
+  const auto M = row.size();
+  Eigen::Index valid = 0;
+  if (mask)
+    for (Eigen::Index m = 0; m < M; ++m) valid += mask[m] ? 1 : 0;
+  if (valid == 0) {
+    row.setConstant(1.0 / static_cast<double>(M));
+    return;
+  }
+  row.setZero();
+  for (Eigen::Index m = 0; m < M; ++m)
+    if (mask[m]) row(m) = 1.0 / static_cast<double>(valid);
+}
+
 }  // namespace learning

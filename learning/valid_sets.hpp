@@ -40,4 +40,8 @@ JointController sample_restricted_joint_controller(std::span<const ControllerSha
 // observations do not all share one valid set (lambda0 has no observation to project by).
 JointController executed_controller(const JointController& controller, const LearningData& data);
 
+// A row with no data: uniform over the valid entries of `mask` (mask[m] != 0), or over every
+// entry when mask is null or has none valid. The baselines' fallback (frequency, awr).
+void set_uniform_over_valid(Eigen::Ref<Eigen::RowVectorXd> row, const std::uint8_t* mask);
+
 }  // namespace learning
