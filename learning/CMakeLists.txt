@@ -22,9 +22,12 @@ add_library(macdec_learning
   learners/frequency_learner.cpp
   learners/awr_learner.cpp
   learners/mcem_learner.cpp
+  learners/init_choice.cpp
+  learners/row_search_learner.cpp
   episode_source.cpp
   awr.cpp
   mcem.cpp
+  row_search.cpp
 )
 target_include_directories(macdec_learning PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/macdec>)
 target_link_libraries(macdec_learning

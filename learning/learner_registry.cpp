@@ -13,6 +13,7 @@ const std::vector<const Learner*>& learners() {
     v.push_back(make_frequency_learner());
     v.push_back(make_awr_learner());
     v.push_back(make_mcem_learner());
+    v.push_back(make_row_search_learner());
     return v;
   }();
   static const std::vector<const Learner*> list = [] {

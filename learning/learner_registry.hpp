@@ -33,5 +33,6 @@ std::unique_ptr<Learner> make_isem_learner();
 std::unique_ptr<Learner> make_frequency_learner();
 std::unique_ptr<Learner> make_awr_learner();   // beyond the paper: advantage-weighted cloning
 std::unique_ptr<Learner> make_mcem_learner();  // beyond the paper: Monte-Carlo EM with the simulator
+std::unique_ptr<Learner> make_row_search_learner();  // beyond the paper: row changes scored by simulation
 
 }  // namespace learning

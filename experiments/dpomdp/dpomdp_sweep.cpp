@@ -13,24 +13,101 @@
 #include "engine/atomic_file.hpp"
 #include "engine/random_stream.hpp"
 #include "engine/text_file.hpp"
+#include "experiments/dpomdp/dpomdp_episode_source.hpp"
 #include "experiments/dpomdp/dpomdp_experiments.hpp"
 #include "experiments/scenario_files.hpp"
 #include "engine/json_input.hpp"
 #include "experiments/statistics.hpp"
-#include "learning/isem.hpp"
-#include "learning/learning_data.hpp"
+#include "learning/defaults.hpp"
 #include "learning/estimators.hpp"
+#include "learning/learner_registry.hpp"
+#include "learning/learning_data.hpp"
 #include "learning/off_policy.hpp"
 
 namespace experiments::dpomdp {
+
+namespace {
+
+const learning::Learner& registered(std::string_view name) {
+  const learning::Learner* l = learning::find_learner(name);
+  if (l == nullptr) throw std::logic_error("learner " + std::string(name) + " is not registered");
+  return *l;
+}
+
+std::string quoted_list(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "\"" : ", \"") + n + "\"";
+  return out;
+}
+
+// "learners": registered learners beyond PoEM and iSEM (those two are the M axis), each once;
+// kept in the registry's order, which orders the records.
+std::vector<const learning::Learner*> read_learner_list(const engine::JsonObject& root) {
+  std::vector<const learning::Learner*> out;
+  if (!root.has("learners")) return out;
+  const engine::JsonArray list = root.array("learners", 1);
+  std::vector<std::string> allowed;
+  for (const learning::Learner* l : learning::learners())
+    if (l->name() != "poem" && l->name() != "isem") allowed.push_back(l->name());
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const nlohmann::json& v = list.value(i);
+    const std::string at = root.key_path("learners") + "[" + std::to_string(i) + "]";
+    const learning::Learner* l = v.is_string() ? learning::find_learner(v.get<std::string>()) : nullptr;
+    if (l == nullptr || l->name() == "poem" || l->name() == "isem")
+      root.source().fail(at, "expected one of " + quoted_list(allowed) + " (PoEM and iSEM are the M axis), got " +
+                                 engine::one_line(v.dump(), 80));
+    if (std::find(out.begin(), out.end(), l) != out.end())
+      root.source().fail(at, "\"" + l->name() + "\" is named twice");
+    out.push_back(l);
+  }
+  std::sort(out.begin(), out.end(), [](const learning::Learner* a, const learning::Learner* b) {
+    const auto& all = learning::learners();
+    return std::find(all.begin(), all.end(), a) < std::find(all.begin(), all.end(), b);
+  });
+  return out;
+}
+
+}  // namespace
+
+std::string SweepAlgorithm::name() const { return learner->name(); }
+
+std::string SweepAlgorithm::label() const {
+  if (learner->name() == "poem") return "PoEM";
+  if (learner->name() == "isem") return "iSEM M=" + std::to_string(slots);
+  return learner->label() + (learner->beyond_paper() ? " (beyond the paper)" : "");
+}
+
+std::vector<SweepAlgorithm> cell_algorithms(const SweepConfig& config, int Q) {
+  std::vector<SweepAlgorithm> out;
+  for (int M : config.M) out.push_back({&registered(M == 1 ? "poem" : "isem"), M});
+  for (const learning::Learner* l : config.learners)
+    if (l->has_nodes() || Q == 1) out.push_back({l, 0});
+  return out;
+}
 
 SweepConfig load_sweep_config(const std::string& file) {
   SweepConfig c;
   c.raw = engine::read_json_file(file);
   const engine::JsonSource source{file};
   const engine::JsonObject root(c.raw, source);
-  root.only({"name", "description", "output_dir", "problems", "Q", "K", "M", "repetitions", "seed", "evaluation",
-             "poem", "isem"});
+  c.learners = read_learner_list(root);
+  // The sections of PoEM, iSEM and the named learners; any other key is an error (a section of a
+  // learner that is not named would be ignored silently).
+  std::vector<const learning::Learner*> used{&registered("poem"), &registered("isem")};
+  used.insert(used.end(), c.learners.begin(), c.learners.end());
+  std::vector<std::string> known{"name", "description", "output_dir", "problems", "Q", "K", "M", "repetitions",
+                                 "seed", "evaluation", "learners"};
+  for (const learning::Learner* l : used)
+    for (const std::string& section : l->sections())
+      if (std::find(known.begin(), known.end(), section) == known.end()) known.push_back(section);
+  for (const std::string& key : root.keys())
+    if (std::find(known.begin(), known.end(), key) == known.end()) {
+      std::string hint;
+      for (const learning::Learner* l : learning::learners())
+        for (const std::string& section : l->sections())
+          if (section == key && hint.empty()) hint = " (\"" + key + "\" is read by \"" + l->name() + "\": name it in \"learners\")";
+      root.fail(key, "unknown key" + hint + " (known keys: " + quoted_list(known) + ")");
+    }
   c.name = root.string("name", 1);
   c.description = root.string_or("description", "", 1);
   c.output_dir = root.string_or("output_dir", "results/" + c.name, 1);
@@ -73,18 +150,18 @@ SweepConfig load_sweep_config(const std::string& file) {
     c.eval_fraction = e.number_or("eval_fraction", 0.25, 0.0, 100.0);
     c.test_episodes = static_cast<std::size_t>(e.integer_or("test_episodes", 1000, 1, 10000000));
   }
-  if (root.has("poem")) {
-    const auto p = root.object("poem");
-    p.only({"tolerance", "max_iterations"});
-    c.poem.tolerance = p.number_or("tolerance", 1e-6, 0.0, 1.0);
-    c.poem.max_iterations = static_cast<int>(p.integer_or("max_iterations", 300, 1, 1000000));
-  }
-  if (root.has("isem")) {
-    const auto p = root.object("isem");
-    p.only({"epsilon", "t_max"});
-    c.epsilon = p.number_or("epsilon", 0.05, 0.0, 1e12);
-    c.t_max = static_cast<int>(p.integer_or("t_max", 10, 1, 100000));
-  }
+  // Each learner's fields, parsed once by the learner itself (learning/learner.hpp).
+  std::vector<std::pair<std::string, engine::JsonObject>> sections;
+  for (const learning::Learner* l : used)
+    for (const std::string& name : l->sections())
+      if (root.has(name) && std::none_of(sections.begin(), sections.end(), [&](const auto& p) { return p.first == name; }))
+        sections.emplace_back(name, root.object(name));
+  const learning::SectionLookup lookup = [&](std::string_view name) -> const engine::JsonObject* {
+    for (const auto& [n, o] : sections)
+      if (n == name) return &o;
+    return nullptr;
+  };
+  for (const learning::Learner* l : used) c.settings[l->name()] = l->parse(lookup);
   return c;
 }
 
@@ -92,7 +169,9 @@ namespace {
 
 struct Record {
   std::string problem;
-  int Q = 0, K = 0, M = 0, repetition = 0;
+  std::string algorithm;  // the learner's name
+  int Q = 0, K = 0, M = 0, repetition = 0;  // M: iSEM's slots (1 for PoEM, 0 for the other learners)
+  std::optional<std::uint64_t> simulated_episodes;  // learners that use the simulator
   double exact_infinite = 0.0, exact_horizon = 0.0, offpolicy_test = 0.0, test_ess = 0.0, eval_value = 0.0;
   // Every estimator of docs/estimators.md on D_test, per-step time; NaN where undefined.
   std::map<std::string, double> estimates;
@@ -131,7 +210,7 @@ nlohmann::json to_json(const Record& r) {
           {"Q", r.Q},
           {"K", r.K},
           {"M", r.M},
-          {"algorithm", r.M == 1 ? "poem" : "isem"},
+          {"algorithm", r.algorithm},
           {"repetition", r.repetition},
           {"exact_infinite", r.exact_infinite},
           {"exact_horizon", r.exact_horizon},
@@ -144,6 +223,12 @@ nlohmann::json to_json(const Record& r) {
           {"isem_iterations", r.isem_iterations},
           {"poem_iterations", r.poem_iterations},
           {"seconds", r.seconds}};
+}
+
+nlohmann::json record_json(const Record& r) {
+  nlohmann::json j = to_json(r);
+  if (r.simulated_episodes) j["simulated_episodes"] = *r.simulated_episodes;
+  return j;
 }
 
 std::string fmt(double v, int digits = 3) {
@@ -159,12 +244,56 @@ std::pair<double, int> welch(const std::vector<double>& a, const std::vector<dou
   return {w.t, std::max(1, static_cast<int>(std::floor(w.df)))};
 }
 
-using CellKey = std::tuple<std::string, int, int, int>;  // problem, Q, K, M
+// problem, Q, K, the learner's place in the registry, M: PoEM, then iSEM by M, then the others.
+using CellKey = std::tuple<std::string, int, int, int, int>;
+
+int registry_index(const std::string& name) {
+  const auto& all = learning::learners();
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (all[i]->name() == name) return static_cast<int>(i);
+  return -1;
+}
+
+CellKey key_of(const std::string& problem, int Q, int K, const SweepAlgorithm& a) {
+  return {problem, Q, K, registry_index(a.name()), a.slots};
+}
+
+CellKey key_of(const Record& r) { return {r.problem, r.Q, r.K, registry_index(r.algorithm), r.M}; }
+
+SweepAlgorithm algorithm_of(const CellKey& key) {
+  return {learning::learners().at(static_cast<std::size_t>(std::get<3>(key))), std::get<4>(key)};
+}
+
+// The label of a cell's learner in tables: a simulating learner's mean simulated episodes beside it.
+std::string cell_label(const SweepAlgorithm& a, const std::vector<const Record*>& rs) {
+  std::string label = a.label();
+  if (!rs.empty() && rs.front()->simulated_episodes) {
+    double sum = 0.0;
+    for (const auto* r : rs) sum += static_cast<double>(r->simulated_episodes.value_or(0));
+    label += " [simulated episodes " + fmt(sum / static_cast<double>(rs.size()), 0) + "]";
+  }
+  return label;
+}
+
+// A cell's learners in the tables' order: PoEM, iSEM by increasing M, then the others.
+std::vector<SweepAlgorithm> sorted_algorithms(const SweepConfig& config, int Q) {
+  std::vector<SweepAlgorithm> a = cell_algorithms(config, Q);
+  std::stable_sort(a.begin(), a.end(), [](const SweepAlgorithm& x, const SweepAlgorithm& y) {
+    return std::pair{registry_index(x.name()), x.slots} < std::pair{registry_index(y.name()), y.slots};
+  });
+  return a;
+}
+
+std::map<CellKey, std::vector<const Record*>> cells_of(const std::vector<Record>& records) {
+  std::map<CellKey, std::vector<const Record*>> cells;
+  for (const auto& r : records) cells[key_of(r)].push_back(&r);
+  return cells;
+}
 
 // One table per reference value of the problem: the learned controllers' exact values at the
 // reference's horizon and discount beside it. For an optimum over all policies, a learned
 // controller above it would be an error of the evaluation or of the problem file: counted.
-std::string references_report(const SweepProblem& p, const SweepConfig& config, const std::vector<int>& Ms,
+std::string references_report(const SweepProblem& p, const SweepConfig& config,
                               const std::map<CellKey, std::vector<const Record*>>& cells) {
   std::string out;
   for (std::size_t i = 0; i < p.references.size(); ++i) {
@@ -177,8 +306,8 @@ std::string references_report(const SweepProblem& p, const SweepConfig& config, 
     int above = 0, controllers = 0;
     for (int K : config.K)
       for (int Q : config.Q)
-        for (int M : Ms) {
-          const auto it = cells.find({p.name, Q, K, M});
+        for (const SweepAlgorithm& a : sorted_algorithms(config, Q)) {
+          const auto it = cells.find(key_of(p.name, Q, K, a));
           if (it == cells.end()) continue;
           std::vector<double> v;
           for (const auto* r : it->second) v.push_back(r->at_references[i]);
@@ -186,8 +315,8 @@ std::string references_report(const SweepProblem& p, const SweepConfig& config, 
           const double best = *std::max_element(v.begin(), v.end());
           for (double x : v) above += x > ref.value + 1e-6 * std::max(1.0, std::abs(ref.value));
           controllers += static_cast<int>(v.size());
-          out += "| " + std::to_string(K) + " | " + std::to_string(Q) + " | " +
-                 (M == 1 ? std::string("PoEM") : "iSEM M=" + std::to_string(M)) + " | " + fmt(s.mean) + " +- " +
+          out += "| " + std::to_string(K) + " | " + std::to_string(Q) + " | " + cell_label(a, it->second) + " | " +
+                 fmt(s.mean) + " +- " +
                  fmt(s.sd) + " | " + fmt(best) + " | " + fmt(ref.value - best) + " |\n";
         }
     out += "\n" + std::to_string(above) + " of " + std::to_string(controllers) +
@@ -230,47 +359,66 @@ RepetitionData collect_repetition(const SweepConfig& config, std::size_t pi, con
   return out;
 }
 
-// Learns one cell's controller (M = 1 is PoEM) and evaluates it exactly and off-policy.
+// Learns one cell's controller with its learner (learning/learner.hpp) and evaluates it exactly
+// and off-policy. Seeds: iSEM's slot streams as before (the same for every M, so slot i's start at
+// iteration t is the same in all of them); selection by rollouts and a simulating learner's own
+// episodes each from a purpose of their own (4 and 5), disjoint from the datasets' (0-2).
 Record learn_cell(const SweepConfig& config, std::size_t pi, const models::dpomdp::Model& model, int rep, int K, int Q,
-                  int M, const RepetitionData& data, engine::ThreadPool& pool) {
+                  const SweepAlgorithm& algorithm, const RepetitionData& data, engine::ThreadPool& pool) {
   using Clock = std::chrono::steady_clock;
   const auto& problem = config.problems[pi];
   const learning::LearningData& train = data.train.at(K);
   const learning::LearningData& eval = data.eval.at(K);
   const learning::LearningData& test = data.test;
   const auto t0 = Clock::now();
-  learning::IsemConfig ic;
-  ic.slots = M;
-  ic.epsilon = config.epsilon;
-  ic.max_iterations = config.t_max;
-  ic.poem = config.poem;
-  // The same seed for every M: slot i's start at iteration t is the same in all of them.
-  ic.seed = engine::derive_seed(config.seed, std::vector<std::uint64_t>{pi, static_cast<std::uint64_t>(rep), 3,
+  auto seed = [&](std::uint64_t purpose) {
+    return engine::derive_seed(config.seed, std::vector<std::uint64_t>{pi, static_cast<std::uint64_t>(rep), purpose,
                                                                        static_cast<std::uint64_t>(K),
                                                                        static_cast<std::uint64_t>(Q)});
-  const std::vector<int> nodes{Q};
-  auto result = learning::run_isem(train, eval, nodes, ic, pool);
-  result.best.scenario_hash = model.hash;
+  };
+  const learning::Learner& learner = *algorithm.learner;
+  const learning::LearnerSettings& settings = *config.settings.at(learner.name());
+  const DpomdpEpisodeSource simulator(model, problem.horizon, problem.discount);
+  learning::LearnerRun run;
+  run.train = &train;
+  run.eval = &eval;
+  run.nodes = {Q};
+  run.slots = algorithm.slots > 0 ? algorithm.slots : 1;
+  run.seeds.learning = seed(3);
+  run.seeds.rollouts = seed(4);
+  run.seeds.simulation = seed(5);
+  run.pool = &pool;
+  if (learner.needs_simulator()) run.simulator = &simulator;
+  // iSEM's selection by rollouts: the mean return of on-policy episodes (no exploration).
+  run.rollout_return = [&simulator, &pool](const learning::JointController& c, std::uint64_t s, std::size_t episodes) {
+    return learning::mean_return(simulator.run(c, 0.0, s, episodes, pool)).mean;
+  };
+  learning::LearnerResult result = learner.learn(settings, run);
+  result.controller.scenario_hash = model.hash;
   Record r;
   r.problem = problem.name;
+  r.algorithm = learner.name();
   r.Q = Q;
   r.K = K;
-  r.M = M;
+  r.M = algorithm.slots;
   r.repetition = rep;
-  r.exact_infinite = exact_value(model, result.best, problem.discount, 0).value;
-  r.exact_horizon = exact_value(model, result.best, problem.discount, problem.horizon).value;
+  if (learner.needs_simulator() || result.simulated_episodes > 0) r.simulated_episodes = result.simulated_episodes;
+  const learning::JointController& learned = result.controller;
+  r.exact_infinite = exact_value(model, learned, problem.discount, 0).value;
+  r.exact_horizon = exact_value(model, learned, problem.discount, problem.horizon).value;
   for (const auto& ref : problem.references)
-    r.at_references.push_back(exact_value(model, result.best, ref.discount, ref.horizon).value);
-  const auto v = learning::evaluate_off_policy(test, result.best);
+    r.at_references.push_back(exact_value(model, learned, ref.discount, ref.horizon).value);
+  const auto v = learning::evaluate_off_policy(test, learned);
   r.offpolicy_test = v.value / problem.discount;  // rewards at t + 1: rescale to per-step time
   r.test_ess = v.effective_sample_size;
-  for (const auto& e : learning::estimate(test, result.best, learning::all_estimators()))
+  for (const auto& e : learning::estimate(test, learned, learning::all_estimators()))
     r.estimates[std::string(learning::estimator_name(e.estimator))] =
         e.defined ? e.value / problem.discount : std::nan("");
-  r.eval_value = result.best_value.value / problem.discount;
-  r.isem_iterations = static_cast<int>(result.iterations.size());
-  for (const auto& it : result.iterations)
-    for (const auto& run : it.runs) r.poem_iterations += run.poem.iterations;
+  // The learner's own score on D_eval, or eq. 1 on D_eval for learners that compute none.
+  r.eval_value =
+      (result.eval_value ? *result.eval_value : learning::evaluate_off_policy(eval, learned).value) / problem.discount;
+  r.isem_iterations = result.isem_iterations;
+  r.poem_iterations = result.poem_iterations;
   r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;
 }
@@ -279,21 +427,24 @@ Record learn_cell(const SweepConfig& config, std::size_t pi, const models::dpomd
 void write_summary(const std::filesystem::path& dir, const std::map<CellKey, std::vector<const Record*>>& cells) {
   std::string csv =
       "problem,Q,K,M,algorithm,n,exact_mean,exact_sd,exact_se,exact_horizon_mean,exact_horizon_sd,offpolicy_mean,"
-      "offpolicy_sd,bias_mean,bias_sd,test_ess_mean\n";
+      "offpolicy_sd,bias_mean,bias_sd,test_ess_mean,simulated_episodes_mean\n";
   nlohmann::json summary = nlohmann::json::array();
   for (const auto& [key, rs] : cells) {
-    const auto& [problem, Q, K, M] = key;
+    const auto& [problem, Q, K, order, M] = key;
+    const std::string algorithm = algorithm_of(key).name();
     const auto [ex, eh, off, b, ess] = summarize_cell(rs);
+    double simulated = 0.0;
+    for (const auto* r : rs) simulated += static_cast<double>(r->simulated_episodes.value_or(0)) / static_cast<double>(rs.size());
     std::ostringstream line;
     line.precision(10);
-    line << problem << "," << Q << "," << K << "," << M << "," << (M == 1 ? "poem" : "isem") << "," << ex.n << ","
+    line << problem << "," << Q << "," << K << "," << M << "," << algorithm << "," << ex.n << ","
          << ex.mean << "," << ex.sd << "," << ex.se << "," << eh.mean << "," << eh.sd << "," << off.mean << "," << off.sd
-         << "," << b.mean << "," << b.sd << "," << ess.mean << "\n";
+         << "," << b.mean << "," << b.sd << "," << ess.mean << "," << simulated << "\n";
     csv += line.str();
-    summary.push_back({{"problem", problem}, {"Q", Q}, {"K", K}, {"M", M}, {"algorithm", M == 1 ? "poem" : "isem"},
+    summary.push_back({{"problem", problem}, {"Q", Q}, {"K", K}, {"M", M}, {"algorithm", algorithm},
                        {"exact_infinite", experiments::to_json(ex)}, {"exact_horizon", experiments::to_json(eh)},
                        {"offpolicy_test", experiments::to_json(off)}, {"offpolicy_bias", experiments::to_json(b)},
-                       {"test_ess", experiments::to_json(ess)}});
+                       {"test_ess", experiments::to_json(ess)}, {"simulated_episodes_mean", simulated}});
   }
   engine::write_file_atomically(dir / "summary.csv", csv);
   engine::write_file_atomically(dir / "summary.json", summary.dump(2) + "\n");
@@ -346,8 +497,18 @@ std::string claims_text(const SweepConfig& config, std::map<CellKey, std::vector
       "- **C2, spread shrinks with M**: the sample standard deviation over repetitions does not increase from one\n"
       "  M to the next larger M (descriptive, no test).\n"
       "- **C3, iSEM's variance is below PoEM's**: Brown-Forsythe: Welch t on the absolute deviations from each\n"
-      "  group's median, PoEM minus iSEM; supported when t > t_0.95(df).\n\n";
-  int c1_yes = 0, c1_all = 0, c2_yes = 0, c2_all = 0, c3_yes = 0, c3_all = 0;
+      "  group's median, PoEM minus iSEM; supported when t > t_0.95(df).\n" +
+      std::string(config.learners.empty()
+                      ? ""
+                      : "- **C4, a learner beyond PoEM and iSEM beats PoEM**: paired t over repetitions of\n"
+                        "  d = V(learner) - V(PoEM) at the same K and |Q| (|Q| = 1 for learners without nodes);\n"
+                        "  supported when t > t_0.95(n - 1). The gap to each problem's optimum is in report.md.\n") +
+      "\n";
+  int c1_yes = 0, c1_all = 0, c2_yes = 0, c2_all = 0, c3_yes = 0, c3_all = 0, c4_yes = 0, c4_all = 0;
+  const SweepAlgorithm poem_algorithm{&registered("poem"), 1};
+  auto values = [&](const std::string& pn, int Q, int K, const SweepAlgorithm& a) {
+    return column(cells[key_of(pn, Q, K, a)], &Record::exact_infinite);
+  };
   std::vector<int> Ms = config.M;
   std::sort(Ms.begin(), Ms.end());
   for (std::size_t pi = 0; pi < config.problems.size(); ++pi)
@@ -356,10 +517,10 @@ std::string claims_text(const SweepConfig& config, std::map<CellKey, std::vector
         const std::string& pn = config.problems[pi].name;
         claims += "## " + pn + ", K = " + std::to_string(K) + ", |Q| = " + std::to_string(Q) + "\n\n";
         claims += "| M | mean | sd | C1: mean d | C1: t (crit) | C1 | C3: t (crit) | C3 |\n|---|---|---|---|---|---|---|---|\n";
-        const auto poem = column(cells[{pn, Q, K, 1}], &Record::exact_infinite);
+        const auto poem = values(pn, Q, K, poem_algorithm);
         std::vector<double> sds;
         for (int M : Ms) {
-          const auto v = column(cells[{pn, Q, K, M}], &Record::exact_infinite);
+          const auto v = values(pn, Q, K, {&registered(M == 1 ? "poem" : "isem"), M});
           const auto s = summarize(v);
           sds.push_back(s.sd);
           claims += "| " + std::to_string(M) + " | " + fmt(s.mean) + " | " + fmt(s.sd) + " | ";
@@ -392,18 +553,38 @@ std::string claims_text(const SweepConfig& config, std::map<CellKey, std::vector
         c2_yes += monotone;
         ++c2_all;
         claims += "\nC2 (sd non-increasing in M): " + std::string(monotone ? "supported" : "not supported") + "\n\n";
+        const auto all = sorted_algorithms(config, Q);
+        if (std::none_of(all.begin(), all.end(), [](const SweepAlgorithm& a) { return a.slots == 0; })) continue;
+        claims += "| learner | mean | sd | C4: mean d | C4: t (crit) | C4 |\n|---|---|---|---|---|---|\n";
+        for (const SweepAlgorithm& a : all) {
+          if (a.slots != 0) continue;
+          const auto v = values(pn, Q, K, a);
+          const auto s = summarize(v);
+          std::vector<double> d(v.size());
+          for (std::size_t i = 0; i < v.size(); ++i) d[i] = v[i] - poem[i];
+          const auto sd = summarize(d);
+          const double t4 = experiments::paired_t(d).t;
+          const double c4 = experiments::t_critical_95(sd.n - 1);
+          const bool ok4 = t4 > c4;
+          c4_yes += ok4;
+          ++c4_all;
+          claims += "| " + cell_label(a, cells[key_of(pn, Q, K, a)]) + " | " + fmt(s.mean) + " | " + fmt(s.sd) + " | " +
+                    fmt(sd.mean) + " | " + fmt(t4, 2) + " (" + fmt(c4, 2) + ") | " +
+                    (ok4 ? "supported" : "not supported") + " |\n";
+        }
+        claims += "\n";
       }
   claims += "## Tally\n\n- C1: " + std::to_string(c1_yes) + " of " + std::to_string(c1_all) + " comparisons supported\n" +
             "- C2: " + std::to_string(c2_yes) + " of " + std::to_string(c2_all) + " cells supported\n" + "- C3: " +
             std::to_string(c3_yes) + " of " + std::to_string(c3_all) + " comparisons supported\n";
+  if (c4_all > 0)
+    claims += "- C4: " + std::to_string(c4_yes) + " of " + std::to_string(c4_all) + " comparisons supported\n";
   return claims;
 }
 
 // report.md: one table per problem with its references, then the estimator table.
 std::string report_text(const SweepConfig& config, std::map<CellKey, std::vector<const Record*>>& cells,
                         const std::string& estimators_md, double total_seconds, std::size_t threads) {
-  std::vector<int> Ms = config.M;
-  std::sort(Ms.begin(), Ms.end());
   std::string report = "# " + config.name + ": standard Dec-POMDP benchmarks\n\n" + config.description + "\n\n";
   report += "Exact values are infinite-horizon discounted values of the learned controllers (V_inf) and their values\n"
             "over the data horizon H (V_H); the off-policy estimate (eq. 1, rescaled to per-step time) is on a held-out\n"
@@ -415,15 +596,15 @@ std::string report_text(const SweepConfig& config, std::map<CellKey, std::vector
               ")\n\n| K | \\|Q\\| | algorithm | V_inf | V_H | off-policy | bias (off - V_H) | ESS |\n|---|---|---|---|---|---|---|---|\n";
     for (int K : config.K)
       for (int Q : config.Q)
-        for (int M : Ms) {
-          const auto& rs = cells[{p.name, Q, K, M}];
+        for (const SweepAlgorithm& a : sorted_algorithms(config, Q)) {
+          const auto& rs = cells[key_of(p.name, Q, K, a)];
           const auto [ex, eh, off, b, ess] = summarize_cell(rs);
-          report += "| " + std::to_string(K) + " | " + std::to_string(Q) + " | " +
-                    (M == 1 ? std::string("PoEM") : "iSEM M=" + std::to_string(M)) + " | " + fmt(ex.mean) + " +- " +
+          report += "| " + std::to_string(K) + " | " + std::to_string(Q) + " | " + cell_label(a, rs) + " | " +
+                    fmt(ex.mean) + " +- " +
                     fmt(ex.sd) + " | " + fmt(eh.mean) + " +- " + fmt(eh.sd) + " | " + fmt(off.mean) + " +- " +
                     fmt(off.sd) + " | " + fmt(b.mean) + " +- " + fmt(b.sd) + " | " + fmt(ess.mean, 1) + " |\n";
         }
-    report += references_report(p, config, Ms, cells);
+    report += references_report(p, config, cells);
     report += "\n";
   }
   report += "## Off-policy estimators against the exact value V_H (all learned controllers)\n\n" + estimators_md + "\n";
@@ -440,6 +621,9 @@ Record record_from_json(const nlohmann::json& j, const std::string& file, std::s
   try {
     Record r;
     r.problem = j.at("problem").get<std::string>();
+    r.algorithm = j.at("algorithm").get<std::string>();
+    if (registry_index(r.algorithm) < 0) throw std::invalid_argument("unknown algorithm \"" + r.algorithm + "\"");
+    if (j.contains("simulated_episodes")) r.simulated_episodes = j.at("simulated_episodes").get<std::uint64_t>();
     r.Q = j.at("Q").get<int>();
     r.K = j.at("K").get<int>();
     r.M = j.at("M").get<int>();
@@ -456,7 +640,7 @@ Record record_from_json(const nlohmann::json& j, const std::string& file, std::s
     r.poem_iterations = j.at("poem_iterations").get<int>();
     r.seconds = j.at("seconds").get<double>();
     return r;
-  } catch (const nlohmann::json::exception& e) {
+  } catch (const std::exception& e) {
     throw engine::InputError(file, "", std::string("expected a dpomdp-sweep record (") + e.what() + ")", line);
   }
 }
@@ -495,15 +679,17 @@ void rewrite_reports(const SweepConfig& config) {
     for (int rep = 0; rep < config.repetitions; ++rep)
       for (int K : config.K)
         for (int Q : config.Q)
-          for (int M : config.M) {
+          for (const SweepAlgorithm& a : cell_algorithms(config, Q)) {
             if (i >= records.size())
               throw engine::InputError(records_file, "", std::to_string(records.size()) +
                                                              " records, the config has more cells (the sweep is not finished)");
             const Record& r = records[i++];
-            if (r.problem != p.name || r.repetition != rep || r.K != K || r.Q != Q || r.M != M)
+            if (r.problem != p.name || r.repetition != rep || r.K != K || r.Q != Q || r.algorithm != a.name() ||
+                r.M != a.slots)
               throw engine::InputError(records_file, "",
                                        "expected the cell " + p.name + " repetition " + std::to_string(rep) + " K " +
-                                           std::to_string(K) + " Q " + std::to_string(Q) + " M " + std::to_string(M),
+                                           std::to_string(K) + " Q " + std::to_string(Q) + " " + a.name() + " M " +
+                                           std::to_string(a.slots),
                                        i);
           }
   if (i != records.size())
@@ -518,8 +704,7 @@ void rewrite_reports(const SweepConfig& config) {
   if (w == std::string::npos ||
       std::sscanf(old_report.c_str() + w + mark.size(), "%lf s on %u thread", &seconds, &threads) != 2)
     throw engine::InputError(report_file, "", "expected its line 'Wall time X s on N thread(s).'");
-  std::map<CellKey, std::vector<const Record*>> cells;
-  for (const auto& r : records) cells[{r.problem, r.Q, r.K, r.M}].push_back(&r);
+  auto cells = cells_of(records);
   write_summary(dir, cells);
   const auto [estimators_md, estimators_csv] = estimator_tables(records);
   engine::write_file_atomically(dir / "estimators.csv", estimators_csv);
@@ -540,12 +725,12 @@ void run_sweep(const SweepConfig& config, engine::ThreadPool& pool, std::ostream
       const RepetitionData data = collect_repetition(config, pi, models[pi], rep, pool);
       for (int K : config.K)
         for (int Q : config.Q)
-          for (int M : config.M) {
-            const Record r = learn_cell(config, pi, models[pi], rep, K, Q, M, data, pool);
-            jsonl += to_json(r).dump() + "\n";
+          for (const SweepAlgorithm& a : cell_algorithms(config, Q)) {
+            const Record r = learn_cell(config, pi, models[pi], rep, K, Q, a, data, pool);
+            jsonl += record_json(r).dump() + "\n";
             records.push_back(r);
-            progress << "dpomdp-sweep: " << r.problem << " rep " << rep << " K " << K << " Q " << Q << " M " << M
-                     << ": exact " << fmt(r.exact_infinite) << ", off-policy " << fmt(r.offpolicy_test) << " ("
+            progress << "dpomdp-sweep: " << r.problem << " rep " << rep << " K " << K << " Q " << Q << " "
+                     << a.label() << ": exact " << fmt(r.exact_infinite) << ", off-policy " << fmt(r.offpolicy_test) << " ("
                      << fmt(r.seconds, 2) << " s)\n";
           }
     }
@@ -553,8 +738,7 @@ void run_sweep(const SweepConfig& config, engine::ThreadPool& pool, std::ostream
   const fs::path dir = config.output_dir;
   engine::write_file_atomically(dir / "config.json", config.raw.dump(2) + "\n");
   engine::write_file_atomically(dir / "records.jsonl", jsonl);
-  std::map<CellKey, std::vector<const Record*>> cells;
-  for (const auto& r : records) cells[{r.problem, r.Q, r.K, r.M}].push_back(&r);
+  auto cells = cells_of(records);
   write_summary(dir, cells);
   const auto [estimators_md, estimators_csv] = estimator_tables(records);
   engine::write_file_atomically(dir / "estimators.csv", estimators_csv);

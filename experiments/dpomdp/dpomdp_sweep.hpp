@@ -1,9 +1,13 @@
 #pragma once
 // The standard Dec-POMDP benchmark sweep (docs/dpomdp.md, "Benchmark sweep"): problems x |Q| x K
-// x M (M = 1 is PoEM), repetitions with seeds. Every learned controller gets its exact value
-// (infinite horizon and the data horizon) and its off-policy estimate on a held-out test set.
-// Writes records.jsonl, summary.csv, summary.json, claims.md and report.md.
+// x learners, repetitions with seeds. The learners are PoEM and iSEM, one per M (M = 1 is PoEM),
+// and any other registered learner named in "learners" (learning/learner_registry.hpp, e.g.
+// "frequency", "awr", "mcem"), each reading its own config sections. Every learned controller
+// gets its exact value (infinite horizon and the data horizon) and its off-policy estimate on a
+// held-out test set. Writes records.jsonl, summary.csv, summary.json, claims.md and report.md.
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -11,7 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/thread_pool.hpp"
-#include "learning/poem.hpp"
+#include "learning/learner.hpp"
 
 namespace experiments::dpomdp {
 
@@ -45,10 +49,23 @@ struct SweepConfig {
   std::size_t eval_min = 25;
   double eval_fraction = 0.25;
   std::size_t test_episodes = 1000;
-  learning::PoemConfig poem;
-  double epsilon = 0.05;
-  int t_max = 10;
+  // Every learner's parsed fields, by learner name ("poem" and "isem" always; the others when named).
+  std::map<std::string, std::shared_ptr<const learning::LearnerSettings>> settings;
+  // The registered learners beyond PoEM and iSEM, in the registry's order (config key "learners").
+  std::vector<const learning::Learner*> learners;
 };
+
+// One learner of a cell: PoEM (slots 1), iSEM with M slots, or another registered learner
+// (slots 0). Learners without controller nodes run only at |Q| = 1.
+struct SweepAlgorithm {
+  const learning::Learner* learner = nullptr;
+  int slots = 0;
+  std::string name() const;   // "poem", "isem", "mcem", ...: the records' "algorithm"
+  std::string label() const;  // "PoEM", "iSEM M=4", "Monte-Carlo EM (beyond the paper)", ...
+};
+
+// The learners of a (K, |Q|) cell in the order the sweep runs and records them.
+std::vector<SweepAlgorithm> cell_algorithms(const SweepConfig& config, int Q);
 
 // Strict: unknown keys, wrong types and impossible values are errors naming the file and key.
 // Relative problem paths are taken from the current folder.

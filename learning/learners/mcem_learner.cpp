@@ -3,14 +3,12 @@
 // Section "mcem": init (frequency | awr | a controller file), iterations T (30),
 // episodes_per_iteration N (200), epsilon E (0.1), em_steps (3), validation_episodes V (200),
 // noise eta (0.05); |Q| is the run's. With init "awr" the "awr" section's fields apply.
-#include <filesystem>
 #include <stdexcept>
 
 #include "learning/awr.hpp"
-#include "learning/controller_io.hpp"
-#include "learning/frequency_baseline.hpp"
 #include "learning/learner_registry.hpp"
 #include "learning/learners/awr_learner.hpp"
+#include "learning/learners/init_choice.hpp"
 #include "learning/mcem.hpp"
 #include "learning/valid_sets.hpp"
 
@@ -21,13 +19,12 @@ namespace {
 using nlohmann::json;
 
 struct McemLearnerSettings final : LearnerSettings {
-  std::string init = "frequency";  // "frequency", "awr", or the controller file as written
-  std::filesystem::path init_file;  // the file resolved against the config's folder
+  InitChoice start;
   McemSettings mcem;
   AwrSettings awr;  // init "awr"
   json to_json() const override {
     return {{"mcem",
-             {{"init", init},
+             {{"init", start.init},
               {"iterations", mcem.iterations},
               {"episodes_per_iteration", mcem.episodes_per_iteration},
               {"epsilon", mcem.epsilon},
@@ -37,12 +34,6 @@ struct McemLearnerSettings final : LearnerSettings {
             {"awr", awr_section_json(awr)}};
   }
 };
-
-JointController init_controller(const McemLearnerSettings& s, const LearningData& train) {
-  if (s.init == "frequency") return frequency_controller(train, train.valid);
-  if (s.init == "awr") return awr_controller(train, s.awr);
-  return load_controller(s.init_file);
-}
 
 class McemLearner final : public Learner {
  public:
@@ -69,18 +60,7 @@ class McemLearner final : public Learner {
     auto s = std::make_shared<McemLearnerSettings>();
     if (const engine::JsonObject* m = sections("mcem")) {
       m->only({"init", "iterations", "episodes_per_iteration", "epsilon", "em_steps", "validation_episodes", "noise"});
-      s->init = m->string_or("init", s->init, 1);
-      if (s->init != "frequency" && s->init != "awr") {
-        // A controller file, relative to the config's folder; read now, so a bad file fails first.
-        const std::filesystem::path file(s->init);
-        const std::filesystem::path base = std::filesystem::path(m->source().file).parent_path();
-        s->init_file = file.is_absolute() || base.empty() ? file : base / file;
-        try {
-          load_controller(s->init_file);
-        } catch (const std::exception& e) {
-          m->fail("init", std::string("expected \"frequency\", \"awr\" or a controller file: ") + e.what());
-        }
-      }
+      s->start = parse_init_choice(*m);
       s->mcem.iterations = static_cast<int>(m->integer_or("iterations", s->mcem.iterations, 1, 100'000));
       s->mcem.episodes_per_iteration = static_cast<std::size_t>(
           m->integer_or("episodes_per_iteration", static_cast<std::int64_t>(s->mcem.episodes_per_iteration), 1, 10'000'000));
@@ -101,7 +81,7 @@ class McemLearner final : public Learner {
     m.nodes = run.nodes.front();
     const std::vector<ActionRestriction> restrictions =
         run.restrict_to_initiation_sets ? action_restrictions(*run.train) : std::vector<ActionRestriction>{};
-    const McemResult r = run_mcem(init_controller(s, *run.train), restrictions, *run.simulator, m,
+    const McemResult r = run_mcem(init_controller(s.start, s.awr, *run.train), restrictions, *run.simulator, m,
                                   run.seeds.simulation, *run.pool);
     LearnerResult out;
     out.controller = r.controller;

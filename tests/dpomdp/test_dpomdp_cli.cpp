@@ -124,6 +124,64 @@ TEST_CASE("dpomdp-sweep on a tiny config", "[dpomdp][cli]") {
   CHECK_THAT(read_text(err), Catch::Contains("bogus"));
 }
 
+TEST_CASE("dpomdp-sweep takes learners from the registry, each with its own sections", "[dpomdp][cli]") {
+  const auto base = test_support::fresh_temp_dir("dpomdp_sweep_learners");
+  const auto out = base / "out.txt", err = base / "err.txt";
+  nlohmann::json config = {
+      {"name", "learners"},
+      {"problems", {{{"name", "dectiger"}, {"file", kProblems + "dectiger.dpomdp"}, {"discount", 0.9}, {"horizon", 3}}}},
+      {"Q", {1, 2}},
+      {"K", {30}},
+      {"M", {1}},
+      {"learners", {"rowsearch", "frequency"}},
+      {"repetitions", 2},
+      {"seed", 5},
+      {"evaluation", {{"eval_min", 10}, {"eval_fraction", 0.25}, {"test_episodes", 40}}},
+      {"poem", {{"max_iterations", 10}}},
+      {"rowsearch", {{"rounds", 2}, {"screen_episodes", 40}, {"validation_episodes", 60}}}};
+  std::ofstream(base / "l.json") << config.dump(2);
+  REQUIRE(macdec("dpomdp-sweep " + (base / "l.json").string() + " --output-dir " + (base / "res").string(), out, err) ==
+          0);
+  // Per repetition: |Q| = 1 has PoEM, then the others in the registry's order (frequency before
+  // rowsearch, whatever the config's order); |Q| = 2 only PoEM (neither learns nodes).
+  std::vector<std::string> order;
+  std::ifstream records(base / "res" / "records.jsonl");
+  for (std::string line; std::getline(records, line);) {
+    const auto r = nlohmann::json::parse(line);
+    order.push_back(r["algorithm"].get<std::string>() + "/" + std::to_string(r["Q"].get<int>()));
+    // Only a learner that simulates records its simulated episodes, at least one round's screening.
+    CHECK(r.contains("simulated_episodes") == (r["algorithm"] == "rowsearch"));
+    if (r["algorithm"] == "rowsearch") CHECK(r["simulated_episodes"].get<int>() >= 40 + 60);
+    CHECK(std::isfinite(r["exact_infinite"].get<double>()));
+  }
+  const std::vector<std::string> expected{"poem/1", "frequency/1", "rowsearch/1", "poem/2"};
+  std::vector<std::string> twice = expected;
+  twice.insert(twice.end(), expected.begin(), expected.end());
+  CHECK(order == twice);
+  CHECK_THAT(read_text(base / "res" / "claims.md"), Catch::Contains("C4"));
+  CHECK_THAT(read_text(base / "res" / "report.md"), Catch::Contains("row search (beyond the paper) [simulated episodes"));
+  // --reports-only accepts the records with the new learners.
+  REQUIRE(macdec("dpomdp-sweep " + (base / "l.json").string() + " --output-dir " + (base / "res").string() +
+                     " --reports-only",
+                 out, err) == 0);
+
+  auto refused = [&](nlohmann::json bad, const std::string& message) {
+    std::ofstream(base / "bad.json") << bad.dump(2);
+    CHECK(macdec("dpomdp-sweep " + (base / "bad.json").string(), out, err) == 1);
+    CHECK_THAT(read_text(err), Catch::Contains("bad.json") && Catch::Contains(message));
+  };
+  nlohmann::json bad = config;
+  bad["learners"] = {"poem"};
+  refused(bad, "learners[0]: expected one of");
+  bad["learners"] = {"frequency", "frequency"};
+  refused(bad, "named twice");
+  bad["learners"] = {"frequency"};  // the rowsearch section is left: read by no named learner
+  refused(bad, "\"rowsearch\" is read by \"rowsearch\"");
+  bad = config;
+  bad["rowsearch"]["rounds"] = 0;
+  refused(bad, "rowsearch.rounds");
+}
+
 TEST_CASE("dpomdp-optimum prints the exhaustive optimum and refuses a search too large", "[dpomdp][cli]") {
   const auto base = test_support::fresh_temp_dir("dpomdp_optimum");
   const auto out = base / "out.txt", err = base / "err.txt";

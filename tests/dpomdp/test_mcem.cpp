@@ -12,6 +12,7 @@
 #include "learning/frequency_baseline.hpp"
 #include "learning/learning_data.hpp"
 #include "learning/mcem.hpp"
+#include "learning/row_search.hpp"
 #include "learning/valid_sets.hpp"
 #include "models/dpomdp/dpomdp_model.hpp"
 #include "tests/dpomdp/dpomdp_test_paths.hpp"
@@ -154,5 +155,33 @@ TEST_CASE("mcem on Dec-Tiger and broadcast never exceeds the known optimum", "[m
               << " simulated episodes\n";
     CHECK(learned <= c.optimum + 1e-6);
     CHECK(start <= c.optimum + 1e-6);
+  }
+}
+
+TEST_CASE("rowsearch on Dec-Tiger and broadcast: below the optimum, and the exact value of the start is kept or bettered",
+          "[rowsearch][dpomdp]") {
+  struct Case {
+    const char* file;
+    int horizon;
+    double optimum;
+  };
+  engine::ThreadPool pool(2);
+  for (const Case c : {Case{"dectiger.dpomdp", 4, 4.802755}, Case{"broadcast.dpomdp", 5, 4.79}}) {
+    const auto model = models::dpomdp::load_dpomdp(kProblems + c.file);
+    const DpomdpEpisodeSource source(model, c.horizon, 1.0);
+    const auto init = frequency_init(model, c.horizon, 300, pool);
+    learning::RowSearchSettings s;
+    s.rounds = 4;
+    s.screen_episodes = 200;
+    s.validation_episodes = 2000;
+    const auto r = learning::run_row_search(init, {}, source, s, 11, pool);
+    const double start = exact_value(model, init, 1.0, c.horizon).value;
+    const double learned = exact_value(model, r.controller, 1.0, c.horizon).value;
+    std::cout << "rowsearch on " << c.file << " (H = " << c.horizon << ", |Q| = 1): exact value " << learned
+              << " (start " << start << "), optimum " << c.optimum << ", " << r.rounds.size() << " rounds, "
+              << r.simulated_episodes << " simulated episodes\n";
+    CHECK(learned <= c.optimum + 1e-6);
+    // Validation on 2000 common seeds: a change that loses in exact value would have to win there.
+    CHECK(learned >= start - 1e-9);
   }
 }
