@@ -29,7 +29,7 @@ add_library(macdec_experiments
   render/svg_render.cpp
   render/html_replay.cpp
   render/html_template.cpp
-  dpomdp/dpomdp_experiments.cpp
+  dpomdp/collect_evaluate.cpp
   dpomdp/dpomdp_sweep.cpp
 )
 target_include_directories(macdec_experiments PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/macdec>)

@@ -12,7 +12,7 @@
 #include "engine/atomic_file.hpp"
 #include "engine/thread_pool.hpp"
 #include "experiments/cli/command.hpp"
-#include "experiments/dpomdp/dpomdp_experiments.hpp"
+#include "experiments/dpomdp/collect_evaluate.hpp"
 #include "experiments/dpomdp/dpomdp_sweep.hpp"
 #include "experiments/progress.hpp"
 #include "learning/controller_io.hpp"

@@ -2,7 +2,7 @@
 // A .dpomdp problem's simulator as a learning::EpisodeSource (docs/dpomdp.md): episodes of
 // `horizon` steps of a joint controller, epsilon-mixed, as collect_dataset with the policy
 // "controller" records them.
-#include "experiments/dpomdp/dpomdp_experiments.hpp"
+#include "experiments/dpomdp/collect_evaluate.hpp"
 #include "learning/episode_source.hpp"
 
 namespace experiments::dpomdp {

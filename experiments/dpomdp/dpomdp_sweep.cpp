@@ -14,7 +14,7 @@
 #include "engine/random_stream.hpp"
 #include "engine/text_file.hpp"
 #include "experiments/dpomdp/dpomdp_episode_source.hpp"
-#include "experiments/dpomdp/dpomdp_experiments.hpp"
+#include "experiments/dpomdp/collect_evaluate.hpp"
 #include "experiments/scenario_files.hpp"
 #include "engine/json_input.hpp"
 #include "experiments/statistics.hpp"

@@ -9,7 +9,7 @@
 #include "engine/thread_pool.hpp"
 #include "experiments/controller_policy.hpp"
 #include "experiments/data_collection.hpp"
-#include "experiments/dpomdp/dpomdp_experiments.hpp"
+#include "experiments/dpomdp/collect_evaluate.hpp"
 #include "experiments/on_policy.hpp"
 #include "experiments/sweep/sweep_config.hpp"
 #include "experiments/sweep/sweep_runner.hpp"

@@ -7,7 +7,7 @@
 #include <optional>
 
 #include "common.hpp"
-#include "experiments/dpomdp/dpomdp_experiments.hpp"
+#include "experiments/dpomdp/collect_evaluate.hpp"
 #include "models/dpomdp/dpomdp_simulator.hpp"
 
 namespace macdec_python {

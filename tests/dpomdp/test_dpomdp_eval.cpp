@@ -10,7 +10,7 @@
 #include "tests/dpomdp/dpomdp_test_paths.hpp"
 #include "engine/random_stream.hpp"
 #include "engine/thread_pool.hpp"
-#include "experiments/dpomdp/dpomdp_experiments.hpp"
+#include "experiments/dpomdp/collect_evaluate.hpp"
 #include "learning/epoch_view.hpp"
 #include "learning/learning_data.hpp"
 #include "learning/off_policy.hpp"

@@ -13,7 +13,7 @@
 
 #include "tests/dpomdp/dpomdp_test_paths.hpp"
 #include "engine/random_stream.hpp"
-#include "experiments/dpomdp/dpomdp_experiments.hpp"
+#include "experiments/dpomdp/collect_evaluate.hpp"
 #include "learning/controller.hpp"
 #include "models/dpomdp/dpomdp_model.hpp"
 #include "models/dpomdp/optimal_value.hpp"

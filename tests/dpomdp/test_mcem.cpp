@@ -8,7 +8,7 @@
 
 #include "engine/thread_pool.hpp"
 #include "experiments/dpomdp/dpomdp_episode_source.hpp"
-#include "experiments/dpomdp/dpomdp_experiments.hpp"
+#include "experiments/dpomdp/collect_evaluate.hpp"
 #include "learning/frequency_baseline.hpp"
 #include "learning/learning_data.hpp"
 #include "learning/mcem.hpp"

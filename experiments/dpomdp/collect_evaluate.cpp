@@ -1,4 +1,4 @@
-#include "experiments/dpomdp/dpomdp_experiments.hpp"
+#include "experiments/dpomdp/collect_evaluate.hpp"
 
 #include <algorithm>
 #include <cmath>

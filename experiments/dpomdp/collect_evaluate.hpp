@@ -1,7 +1,7 @@
 #pragma once
-// Standard Dec-POMDPs wired to the learners (docs/dpomdp.md): controllers as simulator policies,
-// the behaviour policies and data collection, exact evaluation of a joint Mealy controller on
-// the model, and on-policy Monte Carlo.
+// Collection and evaluation on standard Dec-POMDPs (docs/dpomdp.md), wiring them to the
+// learners: controllers as simulator policies, the behaviour policies and data collection, exact
+// evaluation of a joint Mealy controller on the model, and on-policy Monte Carlo.
 //
 // A controller for a model with |O_n| observations of agent n has |O_n| + 1 observations: the
 // last one is "start", what agent n sees at its first decision (which uses lambda0 anyway).
