@@ -1,0 +1,36 @@
+# Regenerate with: gnuplot fig_test_value_k.gp (run inside this folder)
+set title 'tune rowsearch: value (rho = 0.85, |Q_n| = 1)' noenhanced
+set xlabel 'training episodes K' noenhanced
+set ylabel 'test (hold-out) value, eq. 1' noenhanced
+set key below maxrows 4 noenhanced
+set grid
+set linetype 1 lc rgb '#1f77b4'
+set linetype 2 lc rgb '#d62728'
+set linetype 3 lc rgb '#2ca02c'
+set linetype 4 lc rgb '#ff7f0e'
+set linetype 5 lc rgb '#9467bd'
+set linetype 6 lc rgb '#8c564b'
+set linetype 7 lc rgb '#e377c2'
+set linetype 8 lc rgb '#7f7f7f'
+set linetype 9 lc rgb '#bcbd22'
+set linetype 10 lc rgb '#17becf'
+set linetype 11 lc rgb '#000080'
+set linetype 12 lc rgb '#800000'
+set linetype 13 lc rgb '#008080'
+set linetype 14 lc rgb '#808000'
+set linetype 15 lc rgb '#ff00ff'
+set linetype 16 lc rgb '#000000'
+set linetype cycle 16
+set logscale x 2
+set xrange [400:625]
+set xtics (500)
+set terminal pngcairo size 1000,700 noenhanced
+set output 'fig_test_value_k.png'
+plot 'fig_test_value_k.dat' index 0 using ($1*0.992500):2:3 with yerrorlines lw 2 title 'frequency baseline [simulated episodes 0]', \
+     'fig_test_value_k.dat' index 1 using ($1*1.007500):2:3 with yerrorlines lw 2 title 'row search (beyond the paper, simulates) [simulated episodes 75666.7]', \
+     1.376895 with lines dt 3 lw 1 title 'expert (on-policy)', \
+     1.074849 with lines dt 3 lw 1 title 'behaviour rho=0.85 (on-policy)'
+set terminal svg size 1000,700 dynamic noenhanced
+set output 'fig_test_value_k.svg'
+replot
+unset output
