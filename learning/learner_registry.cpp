@@ -58,4 +58,21 @@ std::shared_ptr<const LearnerSettings> parse_learner_settings(const Learner& lea
   });
 }
 
+std::vector<std::shared_ptr<const LearnerSettings>> parse_learners_from(const engine::JsonObject& top,
+                                                                         const std::vector<const Learner*>& learners) {
+  std::vector<std::pair<std::string, engine::JsonObject>> sections;
+  for (const Learner* l : learners)
+    for (const std::string& name : l->sections())
+      if (top.has(name) && std::none_of(sections.begin(), sections.end(), [&](const auto& p) { return p.first == name; }))
+        sections.emplace_back(name, top.object(name));
+  const SectionLookup lookup = [&](std::string_view name) -> const engine::JsonObject* {
+    for (const auto& [n, o] : sections)
+      if (n == name) return &o;
+    return nullptr;
+  };
+  std::vector<std::shared_ptr<const LearnerSettings>> out;
+  for (const Learner* l : learners) out.push_back(l->parse(lookup));
+  return out;
+}
+
 }  // namespace learning

@@ -27,6 +27,12 @@ std::string learner_names();
 std::shared_ptr<const LearnerSettings> parse_learner_settings(const Learner& learner, const nlohmann::json& sections,
                                                               const engine::JsonSource& source);
 
+// Parses each of `learners`, in order, from the top-level objects of a config that are their
+// sections (a sweep config: "poem", "isem", "awr", ...); a section absent is all defaults. Keys of
+// `top` that are no section are left to the caller. Throws engine::InputError naming the field.
+std::vector<std::shared_ptr<const LearnerSettings>> parse_learners_from(const engine::JsonObject& top,
+                                                                         const std::vector<const Learner*>& learners);
+
 // The factories of the built-in learners (each in its own file under learning/learners/).
 std::unique_ptr<Learner> make_poem_learner();
 std::unique_ptr<Learner> make_isem_learner();

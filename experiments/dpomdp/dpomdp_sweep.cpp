@@ -151,17 +151,8 @@ SweepConfig load_sweep_config(const std::string& file) {
     c.test_episodes = static_cast<std::size_t>(e.integer_or("test_episodes", 1000, 1, 10000000));
   }
   // Each learner's fields, parsed once by the learner itself (learning/learner.hpp).
-  std::vector<std::pair<std::string, engine::JsonObject>> sections;
-  for (const learning::Learner* l : used)
-    for (const std::string& name : l->sections())
-      if (root.has(name) && std::none_of(sections.begin(), sections.end(), [&](const auto& p) { return p.first == name; }))
-        sections.emplace_back(name, root.object(name));
-  const learning::SectionLookup lookup = [&](std::string_view name) -> const engine::JsonObject* {
-    for (const auto& [n, o] : sections)
-      if (n == name) return &o;
-    return nullptr;
-  };
-  for (const learning::Learner* l : used) c.settings[l->name()] = l->parse(lookup);
+  const auto settings = learning::parse_learners_from(root, used);
+  for (std::size_t i = 0; i < used.size(); ++i) c.settings[used[i]->name()] = settings[i];
   return c;
 }
 
