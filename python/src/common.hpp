@@ -56,6 +56,15 @@ int agent_index(const py::handle& agent, const std::vector<std::string>& names, 
 // The same for the keys of step()'s actions: names only.
 int agent_key_index(const py::handle& agent, const std::vector<std::string>& names, const char* what);
 
+// Which episode an environment's reset(seed, options) starts, the same rule for SarEnv and
+// DecPomdpEnv: reset(seed=s) is episode 0 of master seed s (`simulate --seed s`); reset() goes on
+// with the next episode of the same master seed (1 before any seed, the command line's default);
+// options may hold only "episode", an integer >= 0, which picks the episode. ValueError otherwise.
+struct EpisodeCounter {
+  std::uint64_t seed = 1, episode = 0;
+  void reset(const std::optional<std::uint64_t>& new_seed, const std::optional<py::dict>& options, bool started);
+};
+
 // The value of a Python int or numpy integer scalar (never a bool); nullopt for anything else.
 std::optional<long long> integer_value(const py::handle& x);
 

@@ -63,31 +63,13 @@ class DecPomdpEnv {
   }
 
   py::tuple reset(const std::optional<std::uint64_t>& seed, const std::optional<py::dict>& options) {
-    std::optional<std::uint64_t> episode;
-    if (options) {
-      for (const auto& item : *options) {
-        const std::string key = py::str(item.first);
-        if (key != "episode") throw py::value_error("reset: unknown option '" + key + "' (known: episode)");
-        if (!py::isinstance<py::int_>(item.second) || py::isinstance<py::bool_>(item.second) ||
-            item.second.cast<long long>() < 0)
-          throw py::value_error("reset: options['episode'] must be an integer >= 0, got " +
-                                py::repr(item.second).cast<std::string>());
-        episode = item.second.cast<std::uint64_t>();
-      }
-    }
-    if (seed) {
-      seed_ = *seed;
-      episode_ = 0;
-    } else if (started_) {
-      episode_ += 1;
-    }
-    if (episode) episode_ = *episode;
+    counter_.reset(seed, options, started_);
     // The streams of experiments::dpomdp::collect_dataset: world (seed, {k, 0}), agent n (seed, {k, 1, n}).
     const int N = model_.agents();
-    world_.emplace(seed_, std::initializer_list<std::uint64_t>{episode_, 0});
+    world_.emplace(counter_.seed, std::initializer_list<std::uint64_t>{counter_.episode, 0});
     streams_.clear();
     for (int n = 0; n < N; ++n)
-      streams_.emplace_back(seed_, std::initializer_list<std::uint64_t>{episode_, 1, static_cast<std::uint64_t>(n)});
+      streams_.emplace_back(counter_.seed, std::initializer_list<std::uint64_t>{counter_.episode, 1, static_cast<std::uint64_t>(n)});
     sim_.reset(*world_);
     for (int n = 0; n < N; ++n) policies_[static_cast<std::size_t>(n)]->reset(streams_[static_cast<std::size_t>(n)]);
     for (int n = 0; n < N; ++n) observation_[static_cast<std::size_t>(n)] = model_.observations(n);  // "start"
@@ -155,8 +137,8 @@ class DecPomdpEnv {
     d["rewards"] = rewards_;
     d["steps"] = t_;
     d["decisions"] = std::vector<int>(names_.size(), t_);
-    d["seed"] = seed_;
-    d["episode"] = episode_;
+    d["seed"] = counter_.seed;
+    d["episode"] = counter_.episode;
     d["over"] = started_ && t_ >= horizon_;
     return d;
   }
@@ -208,7 +190,7 @@ class DecPomdpEnv {
   std::vector<double> rewards_;
   int horizon_ = 1, t_ = 0;
   double discount_ = 1.0, weight_ = 1.0, return_ = 0.0;
-  std::uint64_t seed_ = 1, episode_ = 0;
+  EpisodeCounter counter_;  // the master seed and the episode of the last reset
   bool started_ = false;
 };
 

@@ -58,35 +58,15 @@ class SarEnv {
   }
 
   py::tuple reset(const std::optional<std::uint64_t>& seed, const std::optional<py::dict>& options) {
-    std::optional<std::uint64_t> episode;
-    if (options) {
-      for (const auto& item : *options) {
-        const std::string key = py::str(item.first);
-        if (key != "episode") throw py::value_error("reset: unknown option '" + key + "' (known: episode)");
-        if (!py::isinstance<py::int_>(item.second) || py::isinstance<py::bool_>(item.second) ||
-            item.second.cast<long long>() < 0)
-          throw py::value_error("reset: options['episode'] must be an integer >= 0, got " +
-                                py::repr(item.second).cast<std::string>());
-        episode = item.second.cast<std::uint64_t>();
-      }
-    }
-    // reset(seed=s) is episode 0 of master seed s (`simulate --seed s`); reset() goes on with the
-    // next episode of the same master seed (1 before any seed, the command line's default).
-    if (seed) {
-      seed_ = *seed;
-      episode_ = 0;
-    } else if (started_) {
-      episode_ += 1;
-    }
-    if (episode) episode_ = *episode;
+    counter_.reset(seed, options, started_);
     std::fill(observation_.begin(), observation_.end(), start_observation());
     std::fill(expert_choice_.begin(), expert_choice_.end(), -1);
     for (std::size_t r = 0; r < masks_.size(); ++r) masks_[r] = empty_mask(r);
-    expert_.begin_episode(models::EpisodeInfo{seed_, episode_, sim_.robots()});
+    expert_.begin_episode(models::EpisodeInfo{counter_.seed, counter_.episode, sim_.robots()});
     rewards_seen_ = 0;
     previous_time_ = 0.0;
     started_ = true;
-    sim_.start(seed_, episode_, models::RunOptions{}, out_);
+    sim_.start(counter_.seed, counter_.episode, models::RunOptions{}, out_);
     take_decision();
     return py::make_tuple(observations(), infos());
   }
@@ -170,7 +150,7 @@ class SarEnv {
     if (!started_) throw py::value_error("render: call reset() first");
     const models::Scenario& s = *handle_.scenario;
     models::TraceRecorder recorder;
-    recorder.begin(s, seed_, episode_, sim_.victims());
+    recorder.begin(s, counter_.seed, counter_.episode, sim_.victims());
     recorder.step(sim_.now(), true, sim_.snapshot(), sim_.victims());
     models::EpisodeSummary summary = out_.summary;
     summary.length = sim_.now();
@@ -178,8 +158,8 @@ class SarEnv {
     nlohmann::json doc = recorder.document();
     doc["critical_health"] = s.victims.critical_health;
     const experiments::render::Trace trace =
-        experiments::render::parse_trace(doc, "(SarEnv " + s.name + ", seed " + std::to_string(seed_) + ", episode " +
-                                                  std::to_string(episode_) + ")");
+        experiments::render::parse_trace(doc, "(SarEnv " + s.name + ", seed " + std::to_string(counter_.seed) + ", episode " +
+                                                  std::to_string(counter_.episode) + ")");
     return experiments::render::render_svg(trace, sim_.now());
   }
 
@@ -194,8 +174,8 @@ class SarEnv {
     d["alive"] = s.alive;
     d["length"] = sim_over() ? s.length : sim_.now();
     d["decisions"] = s.decisions;
-    d["seed"] = seed_;
-    d["episode"] = episode_;
+    d["seed"] = counter_.seed;
+    d["episode"] = counter_.episode;
     d["over"] = sim_over();
     return d;
   }
@@ -293,7 +273,7 @@ class SarEnv {
   std::vector<py::array_t<bool>> masks_;
   std::vector<py::object> observation_spaces_, action_spaces_;
   int decider_ = -1;
-  std::uint64_t seed_ = 1, episode_ = 0;
+  EpisodeCounter counter_;  // the master seed and the episode of the last reset
   bool started_ = false;
   std::size_t rewards_seen_ = 0;
   double previous_time_ = 0.0;

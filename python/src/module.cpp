@@ -52,6 +52,29 @@ int agent_key_index(const py::handle& agent, const std::vector<std::string>& nam
   unknown_agent(agent, names, what);
 }
 
+void EpisodeCounter::reset(const std::optional<std::uint64_t>& new_seed, const std::optional<py::dict>& options,
+                           bool started) {
+  std::optional<std::uint64_t> chosen;
+  if (options) {
+    for (const auto& item : *options) {
+      const std::string key = py::str(item.first);
+      if (key != "episode") throw py::value_error("reset: unknown option '" + key + "' (known: episode)");
+      if (!py::isinstance<py::int_>(item.second) || py::isinstance<py::bool_>(item.second) ||
+          item.second.cast<long long>() < 0)
+        throw py::value_error("reset: options['episode'] must be an integer >= 0, got " +
+                              py::repr(item.second).cast<std::string>());
+      chosen = item.second.cast<std::uint64_t>();
+    }
+  }
+  if (new_seed) {
+    seed = *new_seed;
+    episode = 0;
+  } else if (started) {
+    episode += 1;
+  }
+  if (chosen) episode = *chosen;
+}
+
 std::optional<long long> integer_value(const py::handle& x) {
   if (py::isinstance<py::bool_>(x)) return std::nullopt;
   if (py::isinstance<py::int_>(x)) return x.cast<long long>();
