@@ -1,6 +1,5 @@
 // mcem on standard Dec-POMDPs (docs/learning.md, "mcem"), where a controller's value is exact.
 #include <cmath>
-#include <cstring>
 #include <iostream>
 #include <set>
 
@@ -16,23 +15,14 @@
 #include "learning/valid_sets.hpp"
 #include "models/dpomdp/dpomdp_model.hpp"
 #include "tests/dpomdp/dpomdp_test_paths.hpp"
+#include "tests/controller_bits.hpp"
 
 using namespace experiments::dpomdp;
 using dpomdp_test::kProblems;
 
 namespace {
 
-bool same_bits(const learning::JointController& a, const learning::JointController& b) {
-  if (a.agents.size() != b.agents.size()) return false;
-  auto same = [](const auto& x, const auto& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), sizeof(double) * static_cast<std::size_t>(x.size())) == 0;
-  };
-  for (std::size_t n = 0; n < a.agents.size(); ++n)
-    if (!same(a.agents[n].mu, b.agents[n].mu) || !same(a.agents[n].lambda0, b.agents[n].lambda0) ||
-        !same(a.agents[n].delta, b.agents[n].delta) || !same(a.agents[n].lambda, b.agents[n].lambda))
-      return false;
-  return true;
-}
+using test_support::same_bits;
 
 // The frequency baseline of K uniform-random episodes: a deterministic reactive controller.
 learning::JointController frequency_init(const Model& model, int horizon, std::size_t K, engine::ThreadPool& pool) {
@@ -42,6 +32,15 @@ learning::JointController frequency_init(const Model& model, int horizon, std::s
   o.seed = 5;
   return learning::frequency_controller(learning::prepare(collect_dataset(model, o, pool)));
 }
+
+// The reference horizons of docs/dpomdp.md, undiscounted: Dec-Tiger H = 4 (4.802755) and the
+// broadcast channel H = 5 (4.79), the optima of masplan.org's table.
+struct ReferenceCase {
+  const char* file;
+  int horizon;
+  double optimum;
+};
+constexpr ReferenceCase kReferenceCases[] = {{"dectiger.dpomdp", 4, 4.802755}, {"broadcast.dpomdp", 5, 4.79}};
 
 }  // namespace
 
@@ -129,15 +128,8 @@ TEST_CASE("mcem's seeds: every iteration and purpose has its own", "[mcem]") {
 }
 
 TEST_CASE("mcem on Dec-Tiger and broadcast never exceeds the known optimum", "[mcem][dpomdp]") {
-  // The reference horizons of docs/dpomdp.md, undiscounted: Dec-Tiger H = 4 (4.802755) and the
-  // broadcast channel H = 5 (4.79), the optima of masplan.org's table.
-  struct Case {
-    const char* file;
-    int horizon;
-    double optimum;
-  };
   engine::ThreadPool pool(2);
-  for (const Case c : {Case{"dectiger.dpomdp", 4, 4.802755}, Case{"broadcast.dpomdp", 5, 4.79}}) {
+  for (const ReferenceCase& c : kReferenceCases) {
     const auto model = models::dpomdp::load_dpomdp(kProblems + c.file);
     const DpomdpEpisodeSource source(model, c.horizon, 1.0);
     const auto init = frequency_init(model, c.horizon, 300, pool);
@@ -160,13 +152,8 @@ TEST_CASE("mcem on Dec-Tiger and broadcast never exceeds the known optimum", "[m
 
 TEST_CASE("rowsearch on Dec-Tiger and broadcast: below the optimum, and the exact value of the start is kept or bettered",
           "[rowsearch][dpomdp]") {
-  struct Case {
-    const char* file;
-    int horizon;
-    double optimum;
-  };
   engine::ThreadPool pool(2);
-  for (const Case c : {Case{"dectiger.dpomdp", 4, 4.802755}, Case{"broadcast.dpomdp", 5, 4.79}}) {
+  for (const ReferenceCase& c : kReferenceCases) {
     const auto model = models::dpomdp::load_dpomdp(kProblems + c.file);
     const DpomdpEpisodeSource source(model, c.horizon, 1.0);
     const auto init = frequency_init(model, c.horizon, 300, pool);

@@ -1,5 +1,4 @@
 // awr and mcem on the SAR simulator (docs/learning.md, "awr", "mcem").
-#include <cstring>
 #include <limits>
 
 #include <catch2/catch.hpp>
@@ -13,6 +12,7 @@
 #include "learning/mcem.hpp"
 #include "learning/valid_sets.hpp"
 #include "models/scenario.hpp"
+#include "tests/controller_bits.hpp"
 
 using namespace experiments;
 
@@ -20,17 +20,7 @@ namespace {
 
 const std::string kScenario = std::string(MACDEC_SOURCE_DIR) + "/configs/scenarios/sar.json";
 
-bool same_bits(const learning::JointController& a, const learning::JointController& b) {
-  if (a.agents.size() != b.agents.size()) return false;
-  auto same = [](const auto& x, const auto& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), sizeof(double) * static_cast<std::size_t>(x.size())) == 0;
-  };
-  for (std::size_t n = 0; n < a.agents.size(); ++n)
-    if (!same(a.agents[n].mu, b.agents[n].mu) || !same(a.agents[n].lambda0, b.agents[n].lambda0) ||
-        !same(a.agents[n].delta, b.agents[n].delta) || !same(a.agents[n].lambda, b.agents[n].lambda))
-      return false;
-  return true;
-}
+using test_support::same_bits;
 
 learning::LearningData collected(std::size_t K, double rho, std::uint64_t seed) {
   engine::ThreadPool pool(2);

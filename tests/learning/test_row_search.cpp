@@ -4,13 +4,13 @@
 // depends on the action, so common random numbers cancel part of it and not all.
 #include <array>
 #include <cmath>
-#include <cstring>
 
 #include <catch2/catch.hpp>
 
 #include "engine/random_stream.hpp"
 #include "engine/thread_pool.hpp"
 #include "learning/row_search.hpp"
+#include "tests/controller_bits.hpp"
 
 namespace {
 
@@ -93,13 +93,7 @@ double exact(const learning::JointController& c) {
   return v;
 }
 
-bool same_bits(const learning::JointController& a, const learning::JointController& b) {
-  for (std::size_t n = 0; n < a.agents.size(); ++n)
-    if (std::memcmp(a.agents[n].lambda.data(), b.agents[n].lambda.data(), sizeof(double) * kRows * kActions) != 0 ||
-        std::memcmp(a.agents[n].lambda0.data(), b.agents[n].lambda0.data(), sizeof(double) * kActions) != 0)
-      return false;
-  return true;
-}
+using test_support::same_bits;
 
 }  // namespace
 
