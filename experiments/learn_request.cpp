@@ -59,10 +59,28 @@ learning::LearnerResult run_learn_request(const LearnRequest& request, const Pre
                                           const learning::Dataset& train, const learning::LearningData& train_data,
                                           const learning::LearningData& eval_data, const models::Scenario* scenario,
                                           engine::ThreadPool& pool) {
-  if (prepared.needs_simulator && scenario == nullptr)
+  if (scenario == nullptr) return run_learn_request(request, prepared, train, train_data, eval_data, nullptr, {}, pool);
+  const learning::RolloutReturn rollout = [scenario, &pool](const learning::JointController& c, std::uint64_t seed,
+                                                            std::size_t episodes) {
+    return evaluate_on_policy(*scenario, controller_policy_factory(std::make_shared<const learning::JointController>(c)),
+                              seed, episodes, pool)
+        .discounted_return.mean;
+  };
+  // A learner that simulates runs the scenario; the caller checked that it is the data's.
+  const SarEpisodeSource simulator(*scenario, train.header.scenario_hash);
+  return run_learn_request(request, prepared, train, train_data, eval_data, &simulator, rollout, pool);
+}
+
+learning::LearnerResult run_learn_request(const LearnRequest& request, const PreparedLearn& prepared,
+                                          const learning::Dataset& train, const learning::LearningData& train_data,
+                                          const learning::LearningData& eval_data,
+                                          const learning::EpisodeSource* simulator,
+                                          const learning::RolloutReturn& rollout_return, engine::ThreadPool& pool) {
+  const bool missing = prepared.learner->needs_simulator() ? simulator == nullptr : prepared.needs_simulator && !rollout_return;
+  if (missing)
     throw std::invalid_argument("learner " + prepared.learner->name() +
                                 (prepared.selection.empty() ? "" : " selecting by " + prepared.selection) +
-                                " simulates: it needs a scenario");
+                                " simulates: it needs a scenario or a problem");
   learning::LearnerRun run;
   run.train = &train_data;
   run.eval = &eval_data;
@@ -72,18 +90,8 @@ learning::LearnerResult run_learn_request(const LearnRequest& request, const Pre
   run.seeds = learn_seeds(request.seed);
   run.restrict_to_initiation_sets = request.restrict_to_initiation_sets;
   run.pool = &pool;
-  if (scenario != nullptr)
-    run.rollout_return = [scenario, &pool](const learning::JointController& c, std::uint64_t seed, std::size_t episodes) {
-      return evaluate_on_policy(*scenario, controller_policy_factory(std::make_shared<const learning::JointController>(c)),
-                                seed, episodes, pool)
-          .discounted_return.mean;
-    };
-  // A learner that simulates runs the scenario; the caller checked that it is the data's.
-  std::optional<SarEpisodeSource> simulator;
-  if (prepared.learner->needs_simulator() && scenario != nullptr) {
-    simulator.emplace(*scenario, train.header.scenario_hash);
-    run.simulator = &*simulator;
-  }
+  run.rollout_return = rollout_return;
+  if (prepared.learner->needs_simulator()) run.simulator = simulator;
   learning::LearnerResult result = prepared.learner->learn(*prepared.settings, run);
   result.controller.scenario_hash = train.header.scenario_hash;
   result.controller.agent_types.clear();

@@ -14,6 +14,7 @@
 #include "engine/thread_pool.hpp"
 #include "learning/dataset.hpp"
 #include "learning/defaults.hpp"
+#include "learning/episode_source.hpp"
 #include "learning/learner.hpp"
 #include "learning/learning_data.hpp"
 #include "models/scenario.hpp"
@@ -53,5 +54,14 @@ learning::LearnerResult run_learn_request(const LearnRequest& request, const Pre
                                           const learning::Dataset& train, const learning::LearningData& train_data,
                                           const learning::LearningData& eval_data, const models::Scenario* scenario,
                                           engine::ThreadPool& pool);
+
+// The same in any environment (e.g. a .dpomdp problem's, experiments/dpomdp/dpomdp_episode_source.hpp):
+// `simulator` for learners that simulate, `rollout_return` for iSEM's selection by rollouts;
+// nullptr and empty in the batch setting. Throws std::invalid_argument when one is needed and missing.
+learning::LearnerResult run_learn_request(const LearnRequest& request, const PreparedLearn& prepared,
+                                          const learning::Dataset& train, const learning::LearningData& train_data,
+                                          const learning::LearningData& eval_data,
+                                          const learning::EpisodeSource* simulator,
+                                          const learning::RolloutReturn& rollout_return, engine::ThreadPool& pool);
 
 }  // namespace experiments

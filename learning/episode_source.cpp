@@ -30,4 +30,11 @@ ReturnStatistic mean_return(const Dataset& dataset) {
   return s;
 }
 
+std::function<double(const JointController&, std::uint64_t, std::size_t)> rollout_mean_return(
+    const EpisodeSource& source, engine::ThreadPool& pool) {
+  return [&source, &pool](const JointController& c, std::uint64_t seed, std::size_t episodes) {
+    return mean_return(source.run(c, 0.0, seed, episodes, pool)).mean;
+  };
+}
+
 }  // namespace learning

@@ -6,6 +6,7 @@
 // Learners see datasets and controllers only, never robots.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 
 #include "engine/episode.hpp"
 #include "engine/thread_pool.hpp"
@@ -40,5 +41,11 @@ struct ReturnStatistic {
   std::size_t episodes = 0;
 };
 ReturnStatistic mean_return(const Dataset& dataset);
+
+// A rollout score from an environment: the mean discounted return of `episodes` episodes of the
+// controller at epsilon = 0 from master seed `seed` (iSEM's selection by rollouts). The source and
+// the pool must outlive the function.
+std::function<double(const JointController&, std::uint64_t, std::size_t)> rollout_mean_return(
+    const EpisodeSource& source, engine::ThreadPool& pool);
 
 }  // namespace learning

@@ -16,6 +16,7 @@
 #include "experiments/cli/command.hpp"
 #include "experiments/cli/option_bounds.hpp"
 #include "experiments/cli/scenario_path.hpp"
+#include "experiments/dpomdp/dpomdp_episode_source.hpp"
 #include "experiments/learn_request.hpp"
 #include "learning/controller_io.hpp"
 #include "learning/dataset.hpp"
@@ -23,6 +24,7 @@
 #include "learning/learning_data.hpp"
 #include "learning/memory_estimate.hpp"
 #include "experiments/data_collection.hpp"
+#include "models/dpomdp/dpomdp_model.hpp"
 #include "models/scenario.hpp"
 
 namespace experiments::cli {
@@ -81,8 +83,11 @@ void add_learn_options(po::options_description& options) {
       ("epsilon-mode", po::value<std::string>(),
        "iSEM: epsilon in value units (absolute, the paper) or as a fraction of |v*| (relative)")
       ("select", po::value<std::string>(),
-       "iSEM: score slots on the evaluation data by eq1 | wis | wpdis | clipped, or by rollouts (needs --scenario)")
-      ("scenario", po::value<std::string>(), "scenario for learners that simulate (mcem, --select rollouts)")
+       "iSEM: score slots on the evaluation data by eq1 | wis | wpdis | clipped, or by rollouts (needs --scenario or --problem)")
+      ("scenario", po::value<std::string>(), "scenario for learners that simulate (mcem, rowsearch, --select rollouts)")
+      ("problem", po::value<std::string>(),
+       ".dpomdp problem for learners that simulate, instead of --scenario (with --horizon; the data's discount)")
+      ("horizon", po::value<int>(), "--problem: steps per simulated episode, >= 1 (the data's horizon)")
       ("rollouts", po::value<std::int64_t>(), "on-policy episodes per slot score with --select rollouts (isem.rollout_episodes, 200)")
       ("no-restrict", po::bool_switch(), "do not restrict controllers to the initiation sets (the raw paper setting)")
       ("tol", po::value<double>(), "PoEM: relative gain that stops it (poem.tolerance, 1e-6)")
@@ -97,7 +102,7 @@ void add_learn_options(po::options_description& options) {
 void print_fields() {
   for (const learning::Learner* l : learning::learners()) {
     std::cout << l->name() << ": " << l->label() << (l->beyond_paper() ? " (beyond the paper)" : "")
-              << (l->needs_simulator() ? ", simulates (needs --scenario)" : "") << "\n";
+              << (l->needs_simulator() ? ", simulates (needs --scenario or --problem)" : "") << "\n";
     for (const auto& f : l->fields())
       std::cout << "  --set " << f.key() << "=VALUE   " << f.help << " (default " << f.default_text << ")\n";
   }
@@ -141,7 +146,8 @@ LearnRequest read_request(const po::variables_map& vm) {
   }
   if (vm.count("select")) {
     r.selection = vm["select"].as<std::string>();
-    if (r.selection == "rollouts" && !vm.count("scenario")) throw UsageError("--select rollouts needs --scenario");
+    if (r.selection == "rollouts" && !vm.count("scenario") && !vm.count("problem"))
+      throw UsageError("--select rollouts needs --scenario (or --problem)");
   }
   r.nodes = vm["Q"].as<int>();
   if (r.nodes < 1 || r.nodes > 1000) throw UsageError("--Q must be in [1, 1000]");
@@ -234,9 +240,12 @@ int run_learn(const std::vector<std::string>& args) {
   } catch (const engine::InputError& e) {  // a field of --set or of a named option
     throw UsageError(e.what());
   }
-  if (prepared.needs_simulator && !vm.count("scenario"))
+  if (vm.count("scenario") && vm.count("problem")) throw UsageError("give --scenario or --problem, not both");
+  if (vm.count("horizon") != vm.count("problem")) throw UsageError("--problem and --horizon go together");
+  if (vm.count("horizon") && vm["horizon"].as<int>() < 1) throw UsageError("--horizon must be >= 1");
+  if (prepared.needs_simulator && !vm.count("scenario") && !vm.count("problem"))
     throw UsageError("--algo " + request.learner + (prepared.selection == "rollouts" ? " --select rollouts" : "") +
-                     " simulates: it needs --scenario");
+                     " simulates: it needs --scenario (or --problem with --horizon)");
   const unsigned threads = checked_threads(vm, "threads", true);
   const std::optional<std::string> hash =
       vm.count("hash") ? std::optional<std::string>(vm["hash"].as<std::string>()) : std::nullopt;
@@ -246,6 +255,7 @@ int run_learn(const std::vector<std::string>& args) {
   std::vector<engine::NamedPath> inputs{{"--train", vm["train"].as<std::string>()}};
   if (vm.count("eval")) inputs.push_back({"--eval", vm["eval"].as<std::string>()});
   if (vm.count("scenario")) inputs.push_back({"--scenario", vm["scenario"].as<std::string>()});
+  if (vm.count("problem")) inputs.push_back({"--problem", vm["problem"].as<std::string>()});
   engine::check_outputs({{"--out", out_file}, {"--log", log_file}}, inputs);
 
   const auto t0 = std::chrono::steady_clock::now();
@@ -255,8 +265,21 @@ int run_learn(const std::vector<std::string>& args) {
   if (vm.count("scenario")) scenario = models::load_scenario(resolve_scenario_path(vm["scenario"].as<std::string>()));
   const auto t1 = std::chrono::steady_clock::now();
   engine::ThreadPool pool(threads);
-  const learning::LearnerResult result = run_learn_request(request, prepared, in.train, in.train_data, in.eval_data,
-                                                           scenario ? &*scenario : nullptr, pool);
+  learning::LearnerResult result;
+  if (vm.count("problem")) {
+    // A .dpomdp problem's simulator: the data must come from it; its discount is the data's.
+    const std::string problem_file = vm["problem"].as<std::string>();
+    const auto model = models::dpomdp::load_dpomdp(problem_file);
+    if (in.train.header.scenario_hash != model.hash)
+      throw std::runtime_error(in.train_file + " was collected on problem " + in.train.header.scenario_hash + " but " +
+                               problem_file + " is problem " + model.hash);
+    const dpomdp::DpomdpEpisodeSource simulator(model, vm["horizon"].as<int>(), in.train.header.gamma);
+    result = run_learn_request(request, prepared, in.train, in.train_data, in.eval_data, &simulator,
+                               learning::rollout_mean_return(simulator, pool), pool);
+  } else {
+    result = run_learn_request(request, prepared, in.train, in.train_data, in.eval_data, scenario ? &*scenario : nullptr,
+                               pool);
+  }
   const auto t2 = std::chrono::steady_clock::now();
   const double load_seconds = std::chrono::duration<double>(t1 - t0).count();
   const double learn_seconds = std::chrono::duration<double>(t2 - t1).count();

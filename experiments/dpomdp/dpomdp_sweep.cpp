@@ -380,10 +380,7 @@ Record learn_cell(const SweepConfig& config, std::size_t pi, const models::dpomd
   run.seeds.simulation = seed(5);
   run.pool = &pool;
   if (learner.needs_simulator()) run.simulator = &simulator;
-  // iSEM's selection by rollouts: the mean return of on-policy episodes (no exploration).
-  run.rollout_return = [&simulator, &pool](const learning::JointController& c, std::uint64_t s, std::size_t episodes) {
-    return learning::mean_return(simulator.run(c, 0.0, s, episodes, pool)).mean;
-  };
+  run.rollout_return = learning::rollout_mean_return(simulator, pool);  // iSEM's selection by rollouts
   learning::LearnerResult result = learner.learn(settings, run);
   result.controller.scenario_hash = model.hash;
   Record r;

@@ -7,6 +7,7 @@
 
 #include "common.hpp"
 #include "engine/thread_pool.hpp"
+#include "experiments/dpomdp/dpomdp_episode_source.hpp"
 #include "experiments/learn_request.hpp"
 #include "learning/learner_registry.hpp"
 #include "learning/learning_data.hpp"
@@ -83,8 +84,13 @@ py::list learner_list() {
 
 ControllerHandle learn(const std::string& algo, const DatasetHandle& train, const std::optional<DatasetHandle>& eval,
                        int Q, std::optional<int> M, std::uint64_t seed, unsigned threads, bool restrict,
-                       const std::optional<ScenarioHandle>& scenario, const std::optional<py::dict>& fields,
-                       const py::kwargs& own) {
+                       const std::optional<ScenarioHandle>& scenario, const std::optional<ProblemHandle>& problem,
+                       std::optional<int> horizon, const std::optional<py::dict>& fields, const py::kwargs& own) {
+  // The environment of the learners that simulate: a scenario, or a problem with its horizon.
+  if (scenario && problem) throw py::value_error("learn: pass scenario= or problem=, not both");
+  if (problem.has_value() != horizon.has_value())
+    throw py::value_error("learn: a problem needs horizon= (steps per simulated episode), and only a problem takes it");
+  if (horizon && *horizon < 1) throw py::value_error("learn: horizon must be >= 1, got " + std::to_string(*horizon));
   const learning::Learner* learner = learning::find_learner(algo);
   if (!learner) throw py::value_error("learn: unknown learner '" + algo + "' (known: " + learning::learner_names() + ")");
   experiments::LearnRequest request;
@@ -110,9 +116,9 @@ ControllerHandle learn(const std::string& algo, const DatasetHandle& train, cons
   }
   if (Q < 1 || Q > 1000) throw py::value_error("learn: Q must be in [1, 1000], got " + std::to_string(Q));
   const experiments::PreparedLearn prepared = experiments::prepare_learn(request);
-  if (prepared.needs_simulator && !scenario)
+  if (prepared.needs_simulator && !scenario && !problem)
     throw py::value_error("learn: " + algo + (prepared.selection.empty() ? "" : " selecting by " + prepared.selection) +
-                          " simulates: pass scenario=");
+                          " simulates: pass scenario= (or problem= with horizon=)");
   const learning::Dataset& tr = *train.data;
   const learning::Dataset& ev = eval ? *eval->data : tr;
   if (ev.header.scenario_hash != tr.header.scenario_hash || !(ev.header.agents == tr.header.agents) ||
@@ -122,6 +128,9 @@ ControllerHandle learn(const std::string& algo, const DatasetHandle& train, cons
   if (scenario && scenario->hash != tr.header.scenario_hash)
     throw py::value_error("learn: the training data comes from scenario " + tr.header.scenario_hash + " but " +
                           scenario->path + " is scenario " + scenario->hash);
+  if (problem && problem->model->hash != tr.header.scenario_hash)
+    throw py::value_error("learn: the training data comes from problem " + tr.header.scenario_hash + " but " +
+                          problem->path + " is problem " + problem->model->hash);
   // As `macdec learn`: refuse a run that would not fit in memory before it starts.
   const int chunks = request.fields.contains("poem") && request.fields["poem"].contains("e_step_chunks") &&
                              request.fields["poem"]["e_step_chunks"].is_number_integer()
@@ -134,8 +143,14 @@ ControllerHandle learn(const std::string& algo, const DatasetHandle& train, cons
     const learning::LearningData train_data = learning::prepare(tr);
     const learning::LearningData eval_data = eval ? learning::prepare(ev) : train_data;
     engine::ThreadPool pool(pool_size(threads));
-    result = experiments::run_learn_request(request, prepared, tr, train_data, eval_data,
-                                            scenario ? scenario->scenario.get() : nullptr, pool);
+    if (problem) {  // the problem's simulator, at the data's discount
+      const experiments::dpomdp::DpomdpEpisodeSource simulator(*problem->model, *horizon, tr.header.gamma);
+      result = experiments::run_learn_request(request, prepared, tr, train_data, eval_data, &simulator,
+                                              learning::rollout_mean_return(simulator, pool), pool);
+    } else {
+      result = experiments::run_learn_request(request, prepared, tr, train_data, eval_data,
+                                              scenario ? scenario->scenario.get() : nullptr, pool);
+    }
   }
   return ControllerHandle{std::make_shared<const learning::JointController>(std::move(result.controller)),
                           std::make_shared<const nlohmann::json>(std::move(result.log))};
@@ -148,9 +163,11 @@ void bind_learn(py::module_& m) {
         "The registered learners: name, label, what they need, their sections and fields (with defaults).");
   m.def("learn", &learn, py::arg("algo"), py::arg("train"), py::arg("eval") = py::none(), py::kw_only(),
         py::arg("Q") = 1, py::arg("M") = py::none(), py::arg("seed") = 1, py::arg("threads") = 0,
-        py::arg("restrict") = true, py::arg("scenario") = py::none(), py::arg("fields") = py::none(),
+        py::arg("restrict") = true, py::arg("scenario") = py::none(), py::arg("problem") = py::none(),
+        py::arg("horizon") = py::none(), py::arg("fields") = py::none(),
         "Runs a registered learner (macdec.learners()) on a training dataset (and eval for selection); returns the "
-        "Controller, with the run's log in .log. Keyword arguments are fields of the learner's own section; "
+        "Controller, with the run's log in .log. Learners that simulate need scenario= (or problem= with "
+        "horizon=). Keyword arguments are fields of the learner's own section; "
         "fields={section: {field: value}} reaches any section.");
 }
 

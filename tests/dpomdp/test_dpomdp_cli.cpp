@@ -58,6 +58,30 @@ TEST_CASE("collect, learn and evaluate on a .dpomdp problem", "[dpomdp][cli]") {
   CHECK(k["exact"]["discount"] == 0.5);
   CHECK_FALSE(k.contains("on_policy"));
 
+  // A learner that simulates, with the problem's simulator: rowsearch from the frequency baseline
+  // never loses exact value against it here (the search validates on 1000 common seeds), and
+  // the learn log counts its simulated episodes.
+  const std::string freq = (base / "freq.json").string(), rows = (base / "rows.json").string();
+  REQUIRE(macdec("learn --train " + train + " --algo frequency --out " + freq, out, err) == 0);
+  REQUIRE(macdec("learn --train " + train + " --algo rowsearch --problem " + tiger + " --horizon 3 --threads 2 --out " +
+                     rows,
+                 out, err) == 0);
+  CHECK(nlohmann::json::parse(read_text(base / "rows.json.log.json"))["simulated_episodes"].get<int>() > 0);
+  auto exact_of = [&](const std::string& c) {
+    REQUIRE(macdec("evaluate --problem " + tiger + " --horizon 3 --controller " + c + " --onpolicy-episodes 0", out,
+                   err) == 0);
+    return nlohmann::json::parse(read_text(out))["exact"]["value"].get<double>();
+  };
+  CHECK(exact_of(rows) >= exact_of(freq) - 1e-9);
+  CHECK(macdec("learn --train " + train + " --algo rowsearch --out " + rows, out, err) == 2);
+  CHECK_THAT(read_text(err), Catch::Contains("it needs --scenario (or --problem with --horizon)"));
+  CHECK(macdec("learn --train " + train + " --algo rowsearch --problem " + tiger + " --out " + rows, out, err) == 2);
+  CHECK_THAT(read_text(err), Catch::Contains("--problem and --horizon go together"));
+  CHECK(macdec("learn --train " + train + " --algo rowsearch --problem " + kProblems + "broadcast.dpomdp --horizon 3 --out " +
+                   rows,
+               out, err) == 1);
+  CHECK_THAT(read_text(err), Catch::Contains("was collected on problem"));
+
   // The learned controller as the behaviour policy's controller, from a gzipped problem file.
   REQUIRE(macdec("collect --problem " + kData + "dectiger.dpomdp.gz --horizon 3 --policy mixed --controller " + ctrl +
                      " --mix 0.5 -K 20 --seed 4 --out " + (base / "mixed.jsonl").string(),

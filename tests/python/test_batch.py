@@ -207,3 +207,21 @@ def test_sweep_writes_the_records_of_the_cli(macdec, tmp_path):
     assert r["complete"] and r["run"] == r["total"] == 2
     assert strip_timings(read_jsonl(tmp_path / "py" / "records.jsonl")) == \
         strip_timings(read_jsonl(tmp_path / "cli" / "records.jsonl"))
+
+
+def test_learn_with_a_problem_equals_cli(macdec, dectiger, tmp_path):
+    """A learner that simulates on a .dpomdp problem: the same controller as `macdec learn --problem`."""
+    train_file = tmp_path / "tiger.jsonl"
+    run_cli("collect", "--problem", DECTIGER, "--horizon", 3, "-K", 200, "--seed", 4, "--out", train_file)
+    out = tmp_path / "rows.json"
+    run_cli("learn", "--train", train_file, "--algo", "rowsearch", "--problem", DECTIGER, "--horizon", 3,
+            "--set", "rowsearch.validation_episodes=300", "--out", out)
+    expected = macdec.Controller.load(str(out))
+    train = macdec.Dataset.load(str(train_file))
+    for threads in (1, 2):
+        c = macdec.learn("rowsearch", train, problem=dectiger, horizon=3, threads=threads, validation_episodes=300)
+        assert c == expected, threads
+    with pytest.raises(ValueError, match="simulates: pass scenario="):
+        macdec.learn("rowsearch", train)
+    with pytest.raises(ValueError, match="a problem needs horizon="):
+        macdec.learn("rowsearch", train, problem=dectiger)
