@@ -1,6 +1,6 @@
 #pragma once
 // `rowsearch`: improvement of a reactive (|Q| = 1) controller by single-row changes scored with
-// the simulator on common random numbers (docs/learners.md, "rowsearch"; beyond the paper: the
+// the simulator on common random numbers (docs/learning.md, "rowsearch"; beyond the paper: the
 // common-random-number policy search of PEGASUS, Ng and Jordan, UAI 2000, applied as coordinate
 // ascent over the rows of the controller). Not batch: it needs an EpisodeSource.
 //

@@ -1,8 +1,8 @@
 #pragma once
-// The start of the learners that improve a controller with the simulator (mcem, rowsearch): the
-// field `init` of their section, "frequency" (the default), "awr" (with the "awr" section's
-// fields) or a controller file, resolved against the config's folder and read when parsed, so a
-// bad file fails before any work.
+// The start of the learners that improve a controller with the simulator (mcem, rowsearch;
+// docs/learning.md): the field `init` of their section, "frequency" (the default), "awr" (with
+// the "awr" section's fields) or a controller file, resolved against the config's folder and
+// read when parsed, so a bad file fails before any work.
 #include <filesystem>
 #include <string>
 
