@@ -128,7 +128,7 @@ JointController awr_controller(const LearningData& d, const AwrSettings& setting
     Controller c({1, static_cast<int>(O), static_cast<int>(M)});  // mu = delta = 1
     set_row(c.lambda0.row(0), first.data(), settings.greedy, nullptr);
     for (std::size_t o = 0; o < O; ++o)
-      set_row(c.lambda.row(static_cast<Eigen::Index>(o)), totals.data() + o * M, settings.greedy, mask ? mask + o * M : nullptr);
+      set_row(c.lambda_block(static_cast<int>(o)).row(0), totals.data() + o * M, settings.greedy, mask ? mask + o * M : nullptr);
     out.agents.push_back(std::move(c));
   }
   return out;

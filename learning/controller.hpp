@@ -27,6 +27,13 @@ struct ControllerShape {
   friend bool operator==(const ControllerShape&, const ControllerShape&) = default;
 };
 
+// Rows block * nodes .. block * nodes + nodes - 1 of an observation-major matrix (a view): the
+// one place the block offset is written, for Controller and AgentCounts (e_step.hpp).
+template <class Matrix>
+auto observation_rows(Matrix& m, int block, int nodes) {
+  return m.middleRows(static_cast<Eigen::Index>(block) * nodes, nodes);
+}
+
 struct Controller {
   ControllerShape shape;
   Eigen::VectorXd mu;  // nodes
@@ -42,10 +49,17 @@ struct Controller {
   int observations() const { return shape.observations; }
   int actions() const { return shape.actions; }
 
-  double delta_at(int q, int o, int q_next) const { return delta(o * shape.nodes + q, q_next); }
-  double& delta_at(int q, int o, int q_next) { return delta(o * shape.nodes + q, q_next); }
-  double lambda_at(int q, int o, int m) const { return lambda(o * shape.nodes + q, m); }
-  double& lambda_at(int q, int o, int m) { return lambda(o * shape.nodes + q, m); }
+  // The block of observation o: delta(., o, .) is |Q| x |Q| (row q, column q'), lambda(., o, .)
+  // is |Q| x |M| (row q', column m). Views into the storage (contiguous, row-major).
+  auto delta_block(int o) { return observation_rows(delta, o, shape.nodes); }
+  auto delta_block(int o) const { return observation_rows(delta, o, shape.nodes); }
+  auto lambda_block(int o) { return observation_rows(lambda, o, shape.nodes); }
+  auto lambda_block(int o) const { return observation_rows(lambda, o, shape.nodes); }
+
+  double delta_at(int q, int o, int q_next) const { return delta_block(o)(q, q_next); }
+  double& delta_at(int q, int o, int q_next) { return delta_block(o)(q, q_next); }
+  double lambda_at(int q, int o, int m) const { return lambda_block(o)(q, m); }
+  double& lambda_at(int q, int o, int m) { return lambda_block(o)(q, m); }
 };
 
 // The controllers of all agents, plus labels carried along from the data they were learned on.

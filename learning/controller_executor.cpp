@@ -74,16 +74,14 @@ ControllerExecutor::Choice ControllerExecutor::act(int observation, std::span<co
   if (first) {
     for (int q = 0; q < Q; ++q) predicted_[static_cast<std::size_t>(q)] = c.mu(q);
   } else {
-    const double* D = c.delta.data() + static_cast<std::ptrdiff_t>(observation) * Q * Q;
-    node_ = stream_->categorical(std::span<const double>(D + static_cast<std::ptrdiff_t>(node_) * Q,
-                                                         static_cast<std::size_t>(Q)));
+    const auto D = c.delta_block(observation);
+    node_ = stream_->categorical(std::span<const double>(D.row(node_).data(), static_cast<std::size_t>(Q)));
     for (int q2 = 0; q2 < Q; ++q2) predicted_[static_cast<std::size_t>(q2)] = 0.0;
     for (int q = 0; q < Q; ++q)
-      for (int q2 = 0; q2 < Q; ++q2) predicted_[static_cast<std::size_t>(q2)] += belief_[static_cast<std::size_t>(q)] * D[q * Q + q2];
+      for (int q2 = 0; q2 < Q; ++q2) predicted_[static_cast<std::size_t>(q2)] += belief_[static_cast<std::size_t>(q)] * D(q, q2);
   }
   auto row_of = [&](int q) {
-    return first ? c.lambda0.row(q).data()
-                 : c.lambda.data() + (static_cast<std::ptrdiff_t>(observation) * Q + q) * M;
+    return first ? c.lambda0.row(q).data() : c.lambda_block(observation).row(q).data();
   };
   masked(row_of(node_), valid, weights_);
   Choice choice;

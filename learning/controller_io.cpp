@@ -41,8 +41,8 @@ std::string controller_to_json(const JointController& jc) {
       lambda0.push_back(row_json(c.lambda0.row(q).data(), M));
       json dq = json::array(), lq = json::array();
       for (int o = 0; o < O; ++o) {
-        dq.push_back(row_json(c.delta.row(static_cast<Eigen::Index>(o) * Q + q).data(), Q));
-        lq.push_back(row_json(c.lambda.row(static_cast<Eigen::Index>(o) * Q + q).data(), M));
+        dq.push_back(row_json(c.delta_block(o).row(q).data(), Q));
+        lq.push_back(row_json(c.lambda_block(o).row(q).data(), M));
       }
       delta.push_back(std::move(dq));
       lambda.push_back(std::move(lq));
@@ -91,10 +91,9 @@ JointController controller_from_json(const std::string& text, const std::string&
       read_row(l0.array(uq, uM, uM), c.lambda0.row(q).data(), M);
       const engine::JsonArray dq = d.array(uq, uO, uO), lq = l.array(uq, uO, uO);
       for (int o = 0; o < O; ++o) {
-        const auto row = static_cast<Eigen::Index>(o) * Q + q;
         const auto uo = static_cast<std::size_t>(o);
-        read_row(dq.array(uo, uQ, uQ), c.delta.row(row).data(), Q);
-        read_row(lq.array(uo, uM, uM), c.lambda.row(row).data(), M);
+        read_row(dq.array(uo, uQ, uQ), c.delta_block(o).row(q).data(), Q);
+        read_row(lq.array(uo, uM, uM), c.lambda_block(o).row(q).data(), M);
       }
     }
     try {

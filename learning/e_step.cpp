@@ -73,12 +73,6 @@ double align(int& be, int e, Rescale&& rescale) {
   return pow2(e - be);
 }
 
-// The rows of seen slot s in delta and lambda: one block.
-auto delta_block(AgentCounts& c, int s, int Q) { return c.delta.middleRows(static_cast<Eigen::Index>(s) * Q, Q); }
-auto lambda_block(AgentCounts& c, int s, int Q) { return c.lambda.middleRows(static_cast<Eigen::Index>(s) * Q, Q); }
-auto cdelta_block(const AgentCounts& c, int s, int Q) { return c.delta.middleRows(static_cast<Eigen::Index>(s) * Q, Q); }
-auto clambda_block(const AgentCounts& c, int s, int Q) { return c.lambda.middleRows(static_cast<Eigen::Index>(s) * Q, Q); }
-
 void shape_counts(AgentCounts& c, const ControllerShape& s, std::size_t seen) {
   const auto rows = static_cast<Eigen::Index>(seen) * s.nodes;
   c.mu = Eigen::VectorXd::Zero(s.nodes);
@@ -101,7 +95,6 @@ void zero_counts(AgentCounts& c) {
 // Counts times f = m 2^e (split_exp): the values times m, the exponents plus e; the same bits
 // as a multiplication by f wherever that stays normal.
 void scale_counts(AgentCounts& c, std::pair<double, int> f) {
-  const int Q = static_cast<int>(c.mu.size());
   if (c.first_exponent != kNoExponent) {
     c.mu *= f.first;
     c.lambda0 *= f.first;
@@ -110,8 +103,8 @@ void scale_counts(AgentCounts& c, std::pair<double, int> f) {
   for (std::size_t s = 0; s < c.block_exponent.size(); ++s) {
     int& be = c.block_exponent[s];
     if (be == kNoExponent) continue;
-    delta_block(c, static_cast<int>(s), Q) *= f.first;
-    lambda_block(c, static_cast<int>(s), Q) *= f.first;
+    c.delta_block(static_cast<int>(s)) *= f.first;
+    c.lambda_block(static_cast<int>(s)) *= f.first;
     be += f.second;
   }
 }
@@ -126,7 +119,6 @@ bool at_zero(const AgentCounts& c) {
 
 // to += f * from, f = m 2^e, block by block at each block's scale.
 void add_scaled(AgentCounts& to, const AgentCounts& from, std::pair<double, int> f) {
-  const int Q = static_cast<int>(to.mu.size());
   if (f.second == 0 && at_zero(from) && at_zero(to)) {  // one scale (well-scaled data): whole matrices
     to.mu += f.first * from.mu;
     to.lambda0 += f.first * from.lambda0;
@@ -149,11 +141,11 @@ void add_scaled(AgentCounts& to, const AgentCounts& from, std::pair<double, int>
     if (from.block_exponent[s] == kNoExponent) continue;
     const int si = static_cast<int>(s);
     const double g = f.first * align(to.block_exponent[s], from.block_exponent[s] + f.second, [&](double r) {
-      delta_block(to, si, Q) *= r;
-      lambda_block(to, si, Q) *= r;
+      to.delta_block(si) *= r;
+      to.lambda_block(si) *= r;
     });
-    delta_block(to, si, Q) += g * cdelta_block(from, si, Q);
-    lambda_block(to, si, Q) += g * clambda_block(from, si, Q);
+    to.delta_block(si) += g * from.delta_block(si);
+    to.lambda_block(si) += g * from.lambda_block(si);
   }
 }
 
@@ -190,14 +182,13 @@ void settle(int& e, A&& a, B&& b) {
 }
 
 void settle_counts(AgentCounts& c) {
-  const int Q = static_cast<int>(c.mu.size());
   {
     Eigen::Map<RowMatrix> mu(c.mu.data(), 1, c.mu.size());
     settle(c.first_exponent, mu, c.lambda0);
   }
   for (std::size_t s = 0; s < c.block_exponent.size(); ++s) {
-    auto d = delta_block(c, static_cast<int>(s), Q);
-    auto l = lambda_block(c, static_cast<int>(s), Q);
+    auto d = c.delta_block(static_cast<int>(s));
+    auto l = c.lambda_block(static_cast<int>(s));
     settle(c.block_exponent[s], d, l);
   }
 }
@@ -205,8 +196,7 @@ void settle_counts(AgentCounts& c) {
 // A chunk's scratch and partial sums (EStep::Chunk, which the header only declares).
 struct ChunkScratch {
   std::size_t begin = 0, end = 0;  // episodes
-  std::size_t stride = 0;          // max nodes
-  std::vector<double> alpha;       // (decisions in the episode) x stride
+  RowMatrix alpha;                 // (decisions in the episode) x (max nodes): alphahat_j, agent by agent
   std::vector<double> scale;       // s_j
   std::vector<double> log_l;       // log L(j)
   std::vector<double> weight;      // Ctilde_j, at the exponent weight_exp[j]
@@ -214,7 +204,7 @@ struct ChunkScratch {
   std::vector<double> log_w;       // per epoch of the episode: its term, at the exponent log_w_exp
   std::vector<int> log_w_exp;
   std::vector<std::size_t> pos;    // per agent: its first decision in the episode's rows
-  std::vector<double> work;        // 4 x stride: the backward vectors when |Q| is not fixed at compile time
+  std::vector<double> work;        // 4 x max nodes: the backward vectors when |Q| is not fixed at compile time
   std::vector<AgentCounts> counts;
   double ref = kNegInf;            // provisional reference
   double objective = 0.0;          // sum of exp(log w - ref)
@@ -233,33 +223,42 @@ struct BackwardVectors<Eigen::Dynamic> {
   BackwardVectors(int Q, double* work) : v(work, Q), w(work + Q, Q), u(work + 2 * Q, Q), g(work + 3 * Q, Q) {}
 };
 
+// The weights Ctilde_j of one agent's decisions, each at its binary exponent (block scales).
+struct Weights {
+  std::span<const double> value;
+  std::span<const int> exponent;
+};
+
 // The combined backward message of one agent in one episode, from decision `jstart` down to 0,
 // and the expected counts it gives (docs/learning.md, "Scaling: what the code actually carries").
 // b_j(q) = betahat_j(q) L(j) / exp(ref) is carried as v_j (its direction, summing to 1) and S_j =
 // sum_q alphahat_j(q) b_j(q), which is exactly the total weight of the sub-episodes ending at or
 // after j: S_j = S_{j+1} + C_j. Nothing here can overflow or underflow whatever the episode
 // length, and no logarithm is needed. `delta_t`: the agent's delta with every observation block
-// transposed; `C`: Ctilde_j at the exponents `Ce` (block scales, e_step.hpp: S carries an
-// exponent ES, and each count block is aligned to it); `alpha`: the rows alphahat_j, `stride` apart.
+// transposed (block o holds delta(., o, .)^T); `C`: Ctilde_j at their exponents (block scales,
+// e_step.hpp: S carries an exponent ES, and each count block is aligned to it); `alpha`: the rows
+// alphahat_j. The pass runs from the last of `dec`'s decisions down to 0.
 // Exact = false: the caller has checked that every weight is at exponent 0 and at least
 // kRenormalizeBelow, and every block it reaches empty or at exponent 0; then ES stays 0, no
 // factor is ever other than 1, and the pass is the same arithmetic without the exponent logic.
 template <int QN, bool Exact>
-void backward_n(const Controller& c, const double* delta_t, const int* obs, const int* act, const int* slot,
-                const double* alpha, std::size_t stride, const double* C, const int* Ce, std::size_t jstart,
-                AgentCounts& cnt, double* work) {
+void backward_n(const Controller& c, const RowMatrix& delta_t, const detail::AgentDecisions& dec,
+                detail::ConstAlphaRows alpha, const Weights& weights, AgentCounts& cnt, std::span<double> work) {
   using namespace detail;
-  const int Q = c.nodes(), M = c.actions();
-  const auto column = [&](double* block, int m) { return ColumnMap<QN>(block + m, Q, Eigen::InnerStride<>(M)); };
-  const auto block = [Q](const double* rows, int o) { return BlockMap<QN>(rows + static_cast<std::ptrdiff_t>(o) * Q * Q, Q, Q); };
-  BackwardVectors<QN> bv(Q, work);
+  const int Q = c.nodes();
+  const std::span<const int> obs = dec.observation, act = dec.action, slot = dec.slot;
+  const std::span<const double> C = weights.value;
+  const std::span<const int> Ce = weights.exponent;
+  const std::size_t jstart = dec.size() - 1;
+  const auto alpha_row = [&](std::size_t j) { return ConstVecMap<QN>(alpha.row(static_cast<Eigen::Index>(j)).data(), Q); };
+  BackwardVectors<QN> bv(Q, work.data());
   auto &v = bv.v, &w = bv.w, &u = bv.u, &g = bv.g;
   double S = 0.0;
   int ES = kNoExponent;
   const auto block_rescale = [&](int s) {
-    return [&cnt, s, Q](double r) {
-      delta_block(cnt, s, Q) *= r;
-      lambda_block(cnt, s, Q) *= r;
+    return [&cnt, s](double r) {
+      cnt.delta_block(s) *= r;
+      cnt.lambda_block(s) *= r;
     };
   };
   v.setConstant(1.0 / Q);
@@ -274,7 +273,7 @@ void backward_n(const Controller& c, const double* delta_t, const int* obs, cons
     } else {
       S += C[j];
     }
-    const ConstVecMap<QN> a(alpha + j * stride, Q);
+    const ConstVecMap<QN> a = alpha_row(j);
     // The factor that S's exponent takes in the block that the counts at j go to.
     double f = 0.0;
     if (S > 0.0) {
@@ -298,10 +297,10 @@ void backward_n(const Controller& c, const double* delta_t, const int* obs, cons
         const Share share(S, z);
         if (j == 0) {
           share.into(g, f, a, v);
-          column(cnt.lambda0.data(), act[0]) += g;
+          column_map<QN>(cnt.lambda0, act[0]) += g;
           cnt.mu += g;
         } else {
-          share.add_to(column(cnt.lambda.data() + static_cast<std::ptrdiff_t>(slot[j]) * Q * M, act[j]), f, a, v);
+          share.add_to(column_map<QN>(cnt.lambda_block(slot[j]), act[j]), f, a, v);
         }
       }
     }
@@ -309,10 +308,9 @@ void backward_n(const Controller& c, const double* delta_t, const int* obs, cons
     // The message for j - 1: u = D w with w = lambda(., o, m) .* v_j, as the sum of the rows of
     // the transposed block (contiguous, so it vectorizes).
     const int o = obs[j], m = act[j];
-    w = ConstColumnMap<QN>(c.lambda.data() + static_cast<std::ptrdiff_t>(o) * Q * M + m, Q, Eigen::InnerStride<>(M))
-            .cwiseProduct(v);
-    const ConstVecMap<QN> ap(alpha + (j - 1) * stride, Q);
-    rows_times<QN>(block(delta_t, o), w, u);
+    w = column_map<QN>(c.lambda_block(o), m).cwiseProduct(v);
+    const ConstVecMap<QN> ap = alpha_row(j - 1);
+    rows_times<QN>(square_map<QN>(observation_rows(delta_t, o, Q)), w, u);
     const double su = seq_sum(u), Z = seq_dot(ap, u);
     if (!(S > 0.0 && Z > 0.0 && su > 0.0)) {
       S = 0.0;  // nothing carried back (only possible when no open sub-episode reaches j)
@@ -320,8 +318,8 @@ void backward_n(const Controller& c, const double* delta_t, const int* obs, cons
       continue;
     }
     // delta counts at j: S alphahat_{j-1}(q) D(q, .) .* w / Z.
-    const BlockMap<QN> D = block(c.delta.data(), o);
-    CountBlockMap<QN> counts(cnt.delta.data() + static_cast<std::ptrdiff_t>(slot[j]) * Q * Q, Q, Q);
+    const BlockMap<QN> D = square_map<QN>(c.delta_block(o));
+    CountBlockMap<QN> counts = square_map<QN>(cnt.delta_block(slot[j]));
     const Share share(S, Z);
     if (f > 0.0)
       for (int q = 0; q < Q; ++q) {
@@ -396,8 +394,7 @@ EStep::EStep(const LearningData& data, std::span<const ControllerShape> shapes, 
     auto ch = std::make_unique<Chunk>();
     ch->begin = data.episodes * c / C;
     ch->end = data.episodes * (c + 1) / C;
-    ch->stride = stride;
-    ch->alpha.resize(D * stride);
+    ch->alpha.resize(static_cast<Eigen::Index>(D), static_cast<Eigen::Index>(stride));
     ch->scale.resize(D);
     ch->log_l.resize(D);
     ch->weight.resize(D);
@@ -454,20 +451,24 @@ double EStep::flops() const {
 void EStep::run_chunk(Chunk& ch, const JointController& controller, double temper) const {
   const LearningData& d = data_;
   const auto N = static_cast<std::size_t>(d.agents);
-  const std::size_t stride = ch.stride;
   for (auto& c : ch.counts) zero_counts(c);
   ch.ref = kNegInf;
   ch.objective = 0.0;
   std::size_t* pos = ch.pos.data();  // agent n's first decision in the episode's rows
+  // Agent n's rows of the episode's alpha, scales and log L.
+  const auto alpha_rows = [&](std::size_t n, std::size_t J) {
+    return ch.alpha.middleRows(static_cast<Eigen::Index>(pos[n]), static_cast<Eigen::Index>(J));
+  };
 
   for (std::size_t k = ch.begin; k < ch.end; ++k) {
     const std::size_t first = d.decision_begin[k * N];
     // Forward messages of every agent.
     for (std::size_t n = 0; n < N; ++n) {
-      const std::size_t b = d.decision_begin[k * N + n], J = d.decision_begin[k * N + n + 1] - b;
-      pos[n] = b - first;
-      detail::forward(controller.agents[n], d.observation.data() + b, d.action.data() + b, J,
-                      ch.alpha.data() + pos[n] * stride, stride, ch.scale.data() + pos[n], ch.log_l.data() + pos[n]);
+      const detail::AgentDecisions dec = detail::decisions_of(d, k, n);
+      const std::size_t J = dec.size();
+      pos[n] = d.decision_begin[k * N + n] - first;
+      detail::forward(controller.agents[n], dec, alpha_rows(n, J), std::span(ch.scale).subspan(pos[n], J),
+                      std::span(ch.log_l).subspan(pos[n], J));
     }
     // The log terms (see above); at P = 1 the paper's arithmetic, unchanged.
     const std::size_t eb = d.epoch_begin[k], ee = d.epoch_begin[k + 1];
@@ -515,7 +516,8 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
     // Combined backward message and counts, agent by agent.
     for (std::size_t n = 0; n < N; ++n) {
       const Controller& c = controller.agents[n];
-      const std::size_t b = d.decision_begin[k * N + n], J = d.decision_begin[k * N + n + 1] - b;
+      const detail::AgentDecisions dec = detail::decisions_of(d, k, n);
+      const std::size_t J = dec.size();
       if (J == 0) continue;
       // Ctilde_j: the terms w_e / exp(ref) of the epochs whose last decision of agent n is j.
       double* C = ch.weight.data() + pos[n];
@@ -532,18 +534,17 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
       // The pass without exponents when it would compute the same (backward_n): every weight at
       // exponent 0 and >= kRenormalizeBelow, every block it reaches empty or at exponent 0.
       bool plain = true;
-      const int* sl = d.observation_slot.data() + b;
       const AgentCounts& cn = ch.counts[n];
       for (std::size_t j = 0; j < jstart && plain; ++j) {
         plain = C[j] == 0.0 || (Ce[j] == 0 && C[j] >= kRenormalizeBelow);
-        const int be = j == 0 ? cn.first_exponent : cn.block_exponent[static_cast<std::size_t>(sl[j])];
+        const int be = j == 0 ? cn.first_exponent : cn.block_exponent[static_cast<std::size_t>(dec.slot[j])];
         plain = plain && (be == 0 || be == kNoExponent);
       }
       detail::with_nodes(c.nodes(), [&](auto qn) {
         const auto run = [&](auto exact) {
           backward_n<decltype(qn)::value, decltype(exact)::value>(
-              c, delta_transposed_[n].data(), d.observation.data() + b, d.action.data() + b, sl,
-              ch.alpha.data() + pos[n] * stride, stride, C, Ce, jstart - 1, ch.counts[n], ch.work.data());
+              c, delta_transposed_[n], dec.first(jstart), alpha_rows(n, jstart), Weights{{C, jstart}, {Ce, jstart}},
+              ch.counts[n], ch.work);
         };
         if (plain)
           run(std::false_type{});
@@ -569,8 +570,7 @@ const ExpectedCounts& EStep::run(const JointController& controller, engine::Thre
     const int Q = c.nodes();
     RowMatrix& t = delta_transposed_[n];
     t.resize(c.delta.rows(), Q);
-    for (int o = 0; o < c.observations(); ++o)
-      t.middleRows(static_cast<Eigen::Index>(o) * Q, Q) = c.delta.middleRows(static_cast<Eigen::Index>(o) * Q, Q).transpose();
+    for (int o = 0; o < c.observations(); ++o) observation_rows(t, o, Q) = c.delta_block(o).transpose();
   }
   pool.parallel_for(chunks_.size(), [&](std::size_t c) { run_chunk(*chunks_[c], controller, temper); });
 

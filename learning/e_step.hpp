@@ -37,8 +37,8 @@
 namespace learning {
 
 // Expected counts of one agent, relative to exp(ExpectedCounts::log_scale). delta and lambda
-// have rows only for the observations in LearningData::seen_observations[n]:
-// row s * |Q| + q holds observation seen_observations[n][s].
+// have blocks only for the observations in LearningData::seen_observations[n]: block s
+// (delta_block(s), lambda_block(s)) holds observation seen_observations[n][s].
 // A block's true counts are its stored values * 2^exponent * exp(log_scale) (see "Block scales"
 // above); the exponent is 0 wherever the stored values fit a double at exp(log_scale), which is
 // every block of well-scaled data. The M-step normalizes each row on its own, so it needs the
@@ -49,7 +49,14 @@ struct AgentCounts {
   RowMatrix delta;     // (seen * nodes) x nodes
   RowMatrix lambda;    // (seen * nodes) x actions
   int first_exponent = 0;           // mu and lambda0
-  std::vector<int> block_exponent;  // per seen slot s: rows s * |Q| .. s * |Q| + |Q| - 1 of delta and lambda
+  std::vector<int> block_exponent;  // per seen slot s: the rows of delta_block(s) and lambda_block(s)
+
+  int nodes() const { return static_cast<int>(mu.size()); }
+  // The counts of seen slot s: |Q| x |Q| and |Q| x |M| views, as Controller's blocks.
+  auto delta_block(int s) { return observation_rows(delta, s, nodes()); }
+  auto delta_block(int s) const { return observation_rows(delta, s, nodes()); }
+  auto lambda_block(int s) { return observation_rows(lambda, s, nodes()); }
+  auto lambda_block(int s) const { return observation_rows(lambda, s, nodes()); }
 };
 
 struct ExpectedCounts {

@@ -56,8 +56,8 @@ Terms compute_terms(const LearningData& d, const JointController& controller) {
     const std::size_t first = d.decision_begin[k * N];
     for (std::size_t n = 0; n < N; ++n) {
       const std::size_t b = d.decision_begin[k * N + n], J = d.decision_begin[k * N + n + 1] - b;
-      detail::forward(controller.agents[n], d.observation.data() + b, d.action.data() + b, J, scratch.alpha.data(),
-                      scratch.stride, scratch.scale.data(), log_l.data() + (b - first));
+      detail::forward(controller.agents[n], detail::decisions_of(d, k, n), scratch.alpha, scratch.scale,
+                      std::span(log_l).subspan(b - first, J));
     }
     LogSum positive, negative;
     double episode_return = 0.0;

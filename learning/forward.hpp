@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <span>
 #include <type_traits>
 #include <vector>
 
@@ -15,26 +16,53 @@
 
 namespace learning::detail {
 
-// Row j of `alpha` (stride doubles apart) receives alphahat_j. Returns the number of decisions
-// with L(j) > 0; from there on log_l is -inf and the alpha rows are undefined. QN: |Q| fixed at
-// compile time, or Eigen::Dynamic (kernels.hpp; the same arithmetic either way).
-template <int QN>
-std::size_t forward_n(const Controller& c, const int* obs, const int* act, std::size_t J, double* alpha,
-                      std::size_t stride, double* scale, double* log_l) {
-  if (J == 0) return 0;
-  const int Q = c.nodes(), M = c.actions();
-  const auto column = [&](const double* block, int m) { return ConstColumnMap<QN>(block + m, Q, Eigen::InnerStride<>(M)); };
-  {
-    VecMap<QN> a0(alpha, Q);
-    a0 = c.mu.cwiseProduct(column(c.lambda0.data(), act[0]));
+// One agent's decisions in one episode: o_j, m_j and, for the counts, the slot of o_j in the
+// agent's seen observations (LearningData::observation_slot; may be empty where unused).
+struct AgentDecisions {
+  std::span<const int> observation, action, slot;
+  std::size_t size() const { return observation.size(); }
+  // The first j decisions (the backward pass starts at the last one with a weight).
+  AgentDecisions first(std::size_t j) const {
+    return {observation.first(j), action.first(j), slot.empty() ? slot : slot.first(j)};
   }
-  double s = seq_sum(VecMap<QN>(alpha, Q));
+};
+
+// Agent n's decisions in episode k of `d` (a LearningData).
+template <class Data>
+AgentDecisions decisions_of(const Data& d, std::size_t k, std::size_t n) {
+  const std::size_t i = k * static_cast<std::size_t>(d.agents) + n, b = d.decision_begin[i],
+                    J = d.decision_begin[i + 1] - b;
+  const std::span<const int> slots(d.observation_slot);
+  return {std::span<const int>(d.observation).subspan(b, J), std::span<const int>(d.action).subspan(b, J),
+          slots.size() == d.observation.size() ? slots.subspan(b, J) : std::span<const int>()};
+}
+
+// The forward messages of one agent's decisions: row j holds alphahat_j in its first |Q| columns
+// (rows of a scratch matrix as wide as the widest controller).
+using AlphaRows = Eigen::Ref<RowMatrix, 0, Eigen::OuterStride<>>;
+using ConstAlphaRows = Eigen::Ref<const RowMatrix, 0, Eigen::OuterStride<>>;
+
+// Row j of `alpha` receives alphahat_j, scale[j] s_j and log_l[j] log L(j), for j < dec.size()
+// (alpha needs that many rows and |Q| columns). Returns the number of decisions with L(j) > 0;
+// from there on log_l is -inf and the alpha rows are undefined. QN: |Q| fixed at compile time,
+// or Eigen::Dynamic (kernels.hpp; the same arithmetic either way).
+template <int QN>
+std::size_t forward_n(const Controller& c, const AgentDecisions& dec, AlphaRows alpha, std::span<double> scale,
+                      std::span<double> log_l) {
+  const std::size_t J = dec.size();
+  if (J == 0) return 0;
+  eigen_assert(alpha.rows() >= static_cast<Eigen::Index>(J) && alpha.cols() >= c.nodes() && scale.size() >= J &&
+               log_l.size() >= J);
+  const int Q = c.nodes();
+  const auto row = [&](std::size_t j) { return VecMap<QN>(alpha.row(static_cast<Eigen::Index>(j)).data(), Q); };
+  row(0) = c.mu.cwiseProduct(column_map<QN>(c.lambda0, dec.action[0]));
+  double s = seq_sum(row(0));
   // The unnormalized next message: a local vector (in registers) when QN is fixed (unused otherwise).
   Vec<QN == Eigen::Dynamic ? 1 : QN> local;
   std::size_t alive = 0;
   double log_sum = 0.0;
   for (std::size_t j = 0;; ++j) {
-    VecMap<QN> a(alpha + j * stride, Q);
+    VecMap<QN> a = row(j);
     if (!(s > 0.0)) break;
     normalize_by(a, s);
     log_sum += std::log(s);
@@ -43,15 +71,16 @@ std::size_t forward_n(const Controller& c, const int* obs, const int* act, std::
     alive = j + 1;
     if (j + 1 == J) break;
     // alpha_{j+1} = (D^T alphahat_j) .* lambda(., o, m): the sum of D's rows in row order.
-    const int o = obs[j + 1], m = act[j + 1];
-    const BlockMap<QN> D(c.delta.data() + static_cast<std::ptrdiff_t>(o) * Q * Q, Q, Q);
-    VecMap<QN> next(alpha + (j + 1) * stride, Q);
+    const int o = dec.observation[j + 1], m = dec.action[j + 1];
+    const BlockMap<QN> D = square_map<QN>(c.delta_block(o));
+    const auto lambda_m = column_map<QN>(c.lambda_block(o), m);
+    VecMap<QN> next = row(j + 1);
     if constexpr (QN == Eigen::Dynamic) {
       rows_times<QN>(D, a, next);
-      next = next.cwiseProduct(column(c.lambda.data() + static_cast<std::ptrdiff_t>(o) * Q * M, m));
+      next = next.cwiseProduct(lambda_m);
     } else {
       rows_times<QN>(D, a, local);
-      next = local.cwiseProduct(column(c.lambda.data() + static_cast<std::ptrdiff_t>(o) * Q * M, m));
+      next = local.cwiseProduct(lambda_m);
     }
     s = seq_sum(next);
   }
@@ -77,22 +106,22 @@ decltype(auto) with_nodes(int Q, F&& f) {
   }
 }
 
-inline std::size_t forward(const Controller& c, const int* obs, const int* act, std::size_t J, double* alpha,
-                           std::size_t stride, double* scale, double* log_l) {
-  return with_nodes(c.nodes(), [&](auto qn) { return forward_n<decltype(qn)::value>(c, obs, act, J, alpha, stride, scale, log_l); });
+inline std::size_t forward(const Controller& c, const AgentDecisions& dec, AlphaRows alpha, std::span<double> scale,
+                           std::span<double> log_l) {
+  return with_nodes(c.nodes(), [&](auto qn) { return forward_n<decltype(qn)::value>(c, dec, alpha, scale, log_l); });
 }
 
 // Scratch for running forward() over every agent of every episode of `d`: alpha rows of the
 // widest controller, per-decision scales, and log L for all decisions of one episode.
 struct ForwardScratch {
-  std::size_t stride = 1;
-  std::vector<double> alpha, scale, log_l;
+  RowMatrix alpha;
+  std::vector<double> scale, log_l;
   template <class Data, class Joint>
   ForwardScratch(const Data& d, const Joint& controller) {
-    for (const auto& c : controller.agents) stride = std::max(stride, static_cast<std::size_t>(c.nodes()));
-    const std::size_t D = std::max<std::size_t>(1, d.max_agent_decisions);
-    alpha.assign(D * stride, 0.0);
-    scale.assign(D, 0.0);
+    Eigen::Index stride = 1;
+    for (const auto& c : controller.agents) stride = std::max<Eigen::Index>(stride, c.nodes());
+    alpha = RowMatrix::Zero(static_cast<Eigen::Index>(std::max<std::size_t>(1, d.max_agent_decisions)), stride);
+    scale.assign(static_cast<std::size_t>(alpha.rows()), 0.0);
     log_l.assign(std::max<std::size_t>(1, d.max_episode_decisions), 0.0);
   }
 };

@@ -11,6 +11,7 @@
 // accumulators in registers; learned controllers are identical whatever the dispatch.
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -34,6 +35,24 @@ template <int QN>
 using BlockMap = Eigen::Map<const Eigen::Matrix<double, QN, QN, Eigen::RowMajor>>;
 template <int QN>
 using CountBlockMap = Eigen::Map<Eigen::Matrix<double, QN, QN, Eigen::RowMajor>>;
+
+// Fixed-size views of Controller and AgentCounts blocks (their delta_block / lambda_block, or
+// lambda0), so that the kernels see QN at compile time.
+// Column m of a |Q| x K row-major block: lambda(., o, m), lambda0(., m) or a count column.
+template <int QN, class Block>
+auto column_map(Block&& b, Eigen::Index m) {
+  using Pointer = decltype(b.col(m).data());
+  using Map = std::conditional_t<std::is_const_v<std::remove_pointer_t<Pointer>>, ConstColumnMap<QN>, ColumnMap<QN>>;
+  return Map(b.col(m).data(), b.rows(), Eigen::InnerStride<>(b.outerStride()));
+}
+// A whole |Q| x |Q| block (delta(., o, .), its transpose, or its counts); its rows are contiguous.
+template <int QN, class Block>
+auto square_map(Block&& b) {
+  using Pointer = decltype(b.data());
+  using Map = std::conditional_t<std::is_const_v<std::remove_pointer_t<Pointer>>, BlockMap<QN>, CountBlockMap<QN>>;
+  eigen_assert(b.rows() == b.cols() && b.outerStride() == b.cols());
+  return Map(b.data(), b.rows(), b.cols());
+}
 
 // sum_i x_i and sum_i x_i y_i, left to right (Eigen's sum() and dot() sum in a tree).
 template <class X>

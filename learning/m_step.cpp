@@ -81,16 +81,14 @@ void map_m_step(const ExpectedCounts& counts, const LearningData& data, JointCon
       const std::uint8_t* mask = valid != nullptr ? valid + static_cast<std::ptrdiff_t>(o) * M : nullptr;
       const int s = slot[static_cast<std::size_t>(o)];
       for (int q = 0; q < Q; ++q) {
-        const auto to = static_cast<Eigen::Index>(o) * Q + q;
         if (s >= 0) {
-          const auto from = static_cast<Eigen::Index>(s) * Q + q;
-          const Eigen::RowVectorXd d_in = a.delta.row(from), l_in = a.lambda.row(from);
+          const Eigen::RowVectorXd d_in = a.delta_block(s).row(q), l_in = a.lambda_block(s).row(q);
           const double fs = std::ldexp(f, a.block_exponent[static_cast<std::size_t>(s)]);
-          map_row(&d_in, fs, alpha, nullptr, c.delta.row(to), tmp);
-          map_row(&l_in, fs, alpha, mask, c.lambda.row(to), tmp);
+          map_row(&d_in, fs, alpha, nullptr, c.delta_block(o).row(q), tmp);
+          map_row(&l_in, fs, alpha, mask, c.lambda_block(o).row(q), tmp);
         } else {  // never seen at j >= 1: the prior alone
-          map_row<Eigen::RowVectorXd>(nullptr, f, alpha, nullptr, c.delta.row(to), tmp);
-          map_row<Eigen::RowVectorXd>(nullptr, f, alpha, mask, c.lambda.row(to), tmp);
+          map_row<Eigen::RowVectorXd>(nullptr, f, alpha, nullptr, c.delta_block(o).row(q), tmp);
+          map_row<Eigen::RowVectorXd>(nullptr, f, alpha, mask, c.lambda_block(o).row(q), tmp);
         }
       }
     }
@@ -125,10 +123,9 @@ void m_step(const ExpectedCounts& counts, const LearningData& data, JointControl
     const auto& seen = data.seen_observations[n];
     for (std::size_t s = 0; s < seen.size(); ++s)
       for (int q = 0; q < Q; ++q) {
-        const auto from = static_cast<Eigen::Index>(s) * Q + q;
-        const auto to = static_cast<Eigen::Index>(seen[s]) * Q + q;
-        normalize_row(a.delta.row(from), c.delta.row(to));
-        normalize_row(a.lambda.row(from), c.lambda.row(to));
+        const int si = static_cast<int>(s);
+        normalize_row(a.delta_block(si).row(q), c.delta_block(seen[s]).row(q));
+        normalize_row(a.lambda_block(si).row(q), c.lambda_block(seen[s]).row(q));
       }
   }
 }
@@ -146,9 +143,8 @@ double map_log_prior(const JointController& controller, const MapPrior& prior) {
     for (int q = 0; q < Q; ++q) s += sum_log(c.lambda0.row(q), first);
     for (int o = 0; o < O; ++o)
       for (int q = 0; q < Q; ++q) {
-        const auto r = static_cast<Eigen::Index>(o) * Q + q;
-        s += sum_log(c.delta.row(r), nullptr);
-        s += sum_log(c.lambda.row(r), valid != nullptr ? valid + static_cast<std::ptrdiff_t>(o) * M : nullptr);
+        s += sum_log(c.delta_block(o).row(q), nullptr);
+        s += sum_log(c.lambda_block(o).row(q), valid != nullptr ? valid + static_cast<std::ptrdiff_t>(o) * M : nullptr);
       }
   }
   return prior.alpha * s;

@@ -108,10 +108,10 @@ JointController mcem_start(const JointController& init, int nodes, double noise,
       projected(from.lambda0.row(src).data(), r ? r->lambda0.data() : nullptr, M, row.data());
       for (int m = 0; m < M; ++m) c.lambda0(q, m) = (1.0 - noise) * row[sz(m)] + noise * c.lambda0(q, m);
       for (int o = 0; o < c.observations(); ++o) {
-        projected(&from.lambda(static_cast<Eigen::Index>(o) * from.nodes() + src, 0),
+        projected(from.lambda_block(o).row(src).data(),
                   r ? r->lambda.data() + sz(o) * sz(M) : nullptr, M, row.data());
         for (int m = 0; m < M; ++m) {
-          double& x = c.lambda(static_cast<Eigen::Index>(o) * nodes + q, m);
+          double& x = c.lambda_at(q, o, m);
           x = (1.0 - noise) * row[sz(m)] + noise * x;
         }
       }
@@ -128,9 +128,7 @@ double objective_ess(const LearningData& d, const JointController& controller) {
   detail::LogSum sum, squares;
   for (std::size_t k = 0; k < d.episodes; ++k) {
     for (std::size_t n = 0; n < N; ++n) {
-      const std::size_t b = d.decision_begin[k * N + n], J = d.decision_begin[k * N + n + 1] - b;
-      detail::forward(controller.agents[n], d.observation.data() + b, d.action.data() + b, J, scratch.alpha.data(),
-                      scratch.stride, scratch.scale.data(), log_l[n].data());
+      detail::forward(controller.agents[n], detail::decisions_of(d, k, n), scratch.alpha, scratch.scale, log_l[n]);
     }
     detail::LogSum episode;  // log F_k
     for (std::size_t e = d.epoch_begin[k]; e < d.epoch_begin[k + 1]; ++e) {

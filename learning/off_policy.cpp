@@ -28,8 +28,8 @@ OffPolicyValue evaluate_off_policy(const LearningData& d, const JointController&
     double log_weight = 0.0;
     for (std::size_t n = 0; n < N; ++n) {
       const std::size_t b = d.decision_begin[k * N + n], J = d.decision_begin[k * N + n + 1] - b;
-      detail::forward(controller.agents[n], d.observation.data() + b, d.action.data() + b, J, scratch.alpha.data(),
-                      scratch.stride, scratch.scale.data(), log_l.data() + (b - first));
+      detail::forward(controller.agents[n], detail::decisions_of(d, k, n), scratch.alpha, scratch.scale,
+                      std::span(log_l).subspan(b - first, J));
       if (J > 0) log_weight += log_l[b - first + J - 1] - d.log_behaviour[b + J - 1];
     }
     weights.add(log_weight);

@@ -62,7 +62,7 @@ Controller sample_restricted_controller(ControllerShape shape, const ActionRestr
     stream.dirichlet(1.0, std::span<double>(c.delta.row(r).data(), static_cast<std::size_t>(shape.nodes)));
   for (int o = 0; o < shape.observations; ++o)
     for (int q = 0; q < shape.nodes; ++q)
-      restricted_dirichlet(c.lambda.row(static_cast<Eigen::Index>(o) * shape.nodes + q).data(),
+      restricted_dirichlet(c.lambda_block(o).row(q).data(),
                            restriction->lambda.data() + static_cast<std::size_t>(o) * M, shape.actions, stream, scratch);
   return c;
 }
@@ -94,7 +94,7 @@ JointController executed_controller(const JointController& controller, const Lea
     for (int q = 0; q < Q; ++q) project_row(c.lambda0.row(q).data(), data.initial_valid[un].data(), M);
     for (int o = 0; o < c.observations(); ++o)
       for (int q = 0; q < Q; ++q)
-        project_row(c.lambda.row(static_cast<Eigen::Index>(o) * Q + q).data(),
+        project_row(c.lambda_block(o).row(q).data(),
                     data.valid[un].data() + static_cast<std::size_t>(o) * static_cast<std::size_t>(M), M);
   }
   return out;

@@ -128,8 +128,8 @@ RowMatrix per_sub_episode_lambda(const LearningData& d, const JointController& j
   const auto N = static_cast<std::size_t>(d.agents);
   std::size_t stride = 1;
   for (const auto& c : jc.agents) stride = std::max(stride, static_cast<std::size_t>(c.nodes()));
-  std::vector<double> alpha(d.max_episode_decisions * stride), scale(d.max_episode_decisions),
-      log_l(d.max_episode_decisions), v(stride), w(stride), u(stride);
+  RowMatrix alpha(static_cast<Eigen::Index>(d.max_episode_decisions), static_cast<Eigen::Index>(stride));
+  std::vector<double> scale(d.max_episode_decisions), log_l(d.max_episode_decisions), v(stride), w(stride), u(stride);
   std::vector<AgentCounts> counts(N);
   for (std::size_t n = 0; n < N; ++n) {
     const auto& c = jc.agents[n];
@@ -146,9 +146,8 @@ RowMatrix per_sub_episode_lambda(const LearningData& d, const JointController& j
       const std::size_t first = d.decision_begin[k * N];
       for (std::size_t n = 0; n < N; ++n) {
         const std::size_t b = d.decision_begin[k * N + n], J = d.decision_begin[k * N + n + 1] - b;
-        detail::forward(jc.agents[n], d.observation.data() + b, d.action.data() + b, J,
-                        alpha.data() + (b - first) * stride, stride, scale.data() + (b - first),
-                        log_l.data() + (b - first));
+        detail::forward(jc.agents[n], detail::decisions_of(d, k, n), alpha.middleRows(static_cast<Eigen::Index>(b - first), static_cast<Eigen::Index>(J)),
+                        std::span(scale).subspan(b - first, J), std::span(log_l).subspan(b - first, J));
       }
       for (std::size_t e = d.epoch_begin[k]; e < d.epoch_begin[k + 1]; ++e) {
         double lw = d.log_rt[e];
@@ -167,35 +166,36 @@ RowMatrix per_sub_episode_lambda(const LearningData& d, const JointController& j
           const int je = d.last[e * N + n];
           if (je < 0) continue;
           const Controller& c = jc.agents[n];
-          const int Q = c.nodes(), M = c.actions();
+          const int Q = c.nodes();
           const std::size_t b = d.decision_begin[k * N + n], pos = b - first;
           AgentCounts& cnt = counts[n];
           for (int q = 0; q < Q; ++q) v[static_cast<std::size_t>(q)] = 1.0 / Q;
           for (std::size_t j = static_cast<std::size_t>(je);; --j) {
-            const double* a = alpha.data() + (pos + j) * stride;
+            const double* a = alpha.row(static_cast<Eigen::Index>(pos + j)).data();
             double z = 0.0;
             for (int q = 0; q < Q; ++q) z += a[q] * v[static_cast<std::size_t>(q)];
             const int m = d.action[b + j];
-            double* lam = j == 0 ? cnt.lambda0.data() + m
-                                 : cnt.lambda.data() + static_cast<std::ptrdiff_t>(d.observation_slot[b + j]) * Q * M + m;
-            for (int q = 0; q < Q; ++q) lam[q * M] += x * a[q] * v[static_cast<std::size_t>(q)] / z;
+            for (int q = 0; q < Q; ++q) {
+              double& lam = j == 0 ? cnt.lambda0(q, m) : cnt.lambda_block(d.observation_slot[b + j])(q, m);
+              lam += x * a[q] * v[static_cast<std::size_t>(q)] / z;
+            }
             if (j == 0) break;
             const int o = d.observation[b + j];
-            const double* D = c.delta.data() + static_cast<std::ptrdiff_t>(o) * Q * Q;
-            const double* L = c.lambda.data() + static_cast<std::ptrdiff_t>(o) * Q * M;
-            for (int q2 = 0; q2 < Q; ++q2) w[static_cast<std::size_t>(q2)] = L[q2 * M + m] * v[static_cast<std::size_t>(q2)];
-            const double* ap = a - stride;
+            const auto D = c.delta_block(o);
+            const auto L = c.lambda_block(o);
+            for (int q2 = 0; q2 < Q; ++q2) w[static_cast<std::size_t>(q2)] = L(q2, m) * v[static_cast<std::size_t>(q2)];
+            const double* ap = alpha.row(static_cast<Eigen::Index>(pos + j - 1)).data();
             double Z = 0.0, su = 0.0;
             for (int q = 0; q < Q; ++q) {
               double s = 0.0;
-              for (int q2 = 0; q2 < Q; ++q2) s += D[q * Q + q2] * w[static_cast<std::size_t>(q2)];
+              for (int q2 = 0; q2 < Q; ++q2) s += D(q, q2) * w[static_cast<std::size_t>(q2)];
               u[static_cast<std::size_t>(q)] = s;
               su += s;
               Z += ap[q] * s;
             }
-            double* cd = cnt.delta.data() + static_cast<std::ptrdiff_t>(d.observation_slot[b + j]) * Q * Q;
+            auto cd = cnt.delta_block(d.observation_slot[b + j]);
             for (int q = 0; q < Q; ++q)
-              for (int q2 = 0; q2 < Q; ++q2) cd[q * Q + q2] += x / Z * ap[q] * D[q * Q + q2] * w[static_cast<std::size_t>(q2)];
+              for (int q2 = 0; q2 < Q; ++q2) cd(q, q2) += x / Z * ap[q] * D(q, q2) * w[static_cast<std::size_t>(q2)];
             for (int q = 0; q < Q; ++q) v[static_cast<std::size_t>(q)] = u[static_cast<std::size_t>(q)] / su;
           }
         }

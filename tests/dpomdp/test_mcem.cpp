@@ -64,7 +64,7 @@ TEST_CASE("mcem from a deterministic start with eta = 0 and E = 0 never changes"
       for (int q = 0; q < Q; ++q) {
         CHECK(r.start.agents[n].lambda0.row(q) == init.agents[n].lambda0.row(0));
         for (int o = 0; o < init.agents[n].observations(); ++o)
-          CHECK(r.start.agents[n].lambda.row(o * Q + q) == init.agents[n].lambda.row(o));
+          CHECK(r.start.agents[n].lambda_block(o).row(q) == init.agents[n].lambda_block(o).row(0));
       }
     CHECK(same_bits(r.controller, r.start));
     CHECK(r.accepted == 0);

@@ -45,7 +45,7 @@ std::vector<double> masked(const double* row, const std::vector<bool>& valid, in
 double brute_force(const Controller& c, double E, const std::vector<int>& m) {
   const int Q = c.nodes(), M = c.actions();
   auto l = [&](int j, int q) {
-    const double* row = j == 0 ? c.lambda0.row(q).data() : &c.lambda(kObs[static_cast<std::size_t>(j)] * Q + q, 0);
+    const double* row = j == 0 ? c.lambda0.row(q).data() : c.lambda_block(kObs[static_cast<std::size_t>(j)]).row(q).data();
     const auto& v = kValid[static_cast<std::size_t>(j)];
     int count = 0;
     for (int a = 0; a < M; ++a) count += v.empty() || v[static_cast<std::size_t>(a)];

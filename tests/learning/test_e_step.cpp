@@ -514,15 +514,16 @@ TEST_CASE("the MAP M-step normalizes the counts to K sub-episodes and adds alpha
           const auto it = std::find(seen.begin(), seen.end(), o);
           const int slot = it == seen.end() ? -1 : static_cast<int>(it - seen.begin());
           const std::uint8_t* lm = masked ? valid[n].data() + o * M : nullptr;
+          const auto count_d = [&](int q, int q2) { return slot < 0 ? 0.0 : f * a.delta_block(slot)(q, q2); };
+          const auto count_l = [&](int q, int m) { return slot < 0 ? 0.0 : f * a.lambda_block(slot)(q, m); };
           for (int q = 0; q < Q; ++q) {
-            const int row = slot * Q + q;
             double zd = 0.0, zl = 0.0;
-            for (int q2 = 0; q2 < Q; ++q2) zd += (slot < 0 ? 0.0 : f * a.delta(row, q2)) + alpha;
-            for (int m = 0; m < M; ++m) zl += (slot < 0 ? 0.0 : f * a.lambda(row, m)) + (ok(lm, m) ? alpha : 0.0);
+            for (int q2 = 0; q2 < Q; ++q2) zd += count_d(q, q2) + alpha;
+            for (int m = 0; m < M; ++m) zl += count_l(q, m) + (ok(lm, m) ? alpha : 0.0);
             for (int q2 = 0; q2 < Q; ++q2)
-              CHECK(c.delta_at(q, o, q2) == Approx(((slot < 0 ? 0.0 : f * a.delta(row, q2)) + alpha) / zd).epsilon(1e-12));
+              CHECK(c.delta_at(q, o, q2) == Approx((count_d(q, q2) + alpha) / zd).epsilon(1e-12));
             for (int m = 0; m < M; ++m) {
-              const double want = ((slot < 0 ? 0.0 : f * a.lambda(row, m)) + (ok(lm, m) ? alpha : 0.0)) / zl;
+              const double want = (count_l(q, m) + (ok(lm, m) ? alpha : 0.0)) / zl;
               CHECK(c.lambda_at(q, o, m) == Approx(want).epsilon(1e-12));
               if (!ok(lm, m)) CHECK(c.lambda_at(q, o, m) == 0.0);  // invalid entries stay out
             }
@@ -589,17 +590,16 @@ TEST_CASE("the forward kernels with |Q| fixed at compile time equal the dynamic 
   for (int Q : {1, 3, 7, 10, 16}) {
     engine::RandomStream s(4, {static_cast<std::uint64_t>(Q)});
     const JointController jc = sample_joint_controller(d.shapes(std::vector<int>{Q}), s);
-    const std::size_t J = d.decision_begin[1] - d.decision_begin[0];  // agent 0 of episode 0
-    const auto stride = static_cast<std::size_t>(Q);
-    std::vector<double> a1(J * stride), s1(J), l1(J), a2(J * stride), s2(J), l2(J);
-    const int* obs = d.observation.data();
-    const int* act = d.action.data();
+    const detail::AgentDecisions dec = detail::decisions_of(d, 0, 0);  // agent 0 of episode 0
+    const std::size_t J = dec.size();
+    RowMatrix a1 = RowMatrix::Zero(static_cast<Eigen::Index>(J), Q), a2 = a1;
+    std::vector<double> s1(J), l1(J), s2(J), l2(J);
     const std::size_t alive = detail::with_nodes(Q, [&](auto qn) {
-      return detail::forward_n<decltype(qn)::value>(jc.agents[0], obs, act, J, a1.data(), stride, s1.data(), l1.data());
+      return detail::forward_n<decltype(qn)::value>(jc.agents[0], dec, a1, s1, l1);
     });
-    CHECK(alive == detail::forward_n<Eigen::Dynamic>(jc.agents[0], obs, act, J, a2.data(), stride, s2.data(), l2.data()));
+    CHECK(alive == detail::forward_n<Eigen::Dynamic>(jc.agents[0], dec, a2, s2, l2));
     CAPTURE(Q);
-    CHECK(std::memcmp(a1.data(), a2.data(), alive * stride * sizeof(double)) == 0);
+    CHECK(std::memcmp(a1.data(), a2.data(), alive * static_cast<std::size_t>(Q) * sizeof(double)) == 0);
     CHECK(std::memcmp(l1.data(), l2.data(), J * sizeof(double)) == 0);
   }
 }
@@ -672,7 +672,8 @@ TEST_CASE("rows whose weight is 1e-600 of the largest are normalized exactly (bl
         const BruteCounts& bc = b.counts[n];
         check_row(rc.mu.data(), rc.first_exponent, r.log_scale, bc.mu.data(), Q, "mu");
         for (std::size_t q = 0; q < Q; ++q)
-          check_row(rc.lambda0.data() + q * M, rc.first_exponent, r.log_scale, bc.lambda0.data() + q * M, M, "lambda0");
+          check_row(rc.lambda0.row(static_cast<Eigen::Index>(q)).data(), rc.first_exponent, r.log_scale,
+                    bc.lambda0.data() + q * M, M, "lambda0");
         for (std::size_t si = 0; si < d.seen_observations[n].size(); ++si) {
           const auto o = static_cast<std::size_t>(d.seen_observations[n][si]);
           const int ex = rc.block_exponent[si];
@@ -682,8 +683,10 @@ TEST_CASE("rows whose weight is 1e-600 of the largest are normalized exactly (bl
             for (std::size_t m = 0; m < M; ++m) want_l[m] = bc.lambda[(q * O + o) * M + m];
             const LD wsum = std::accumulate(want_d.begin(), want_d.end(), LD(0));
             if (wsum > 0 && wsum / b.objective < 1e-500L) tiny_row = true;
-            check_row(rc.delta.data() + (si * Q + q) * Q, ex, r.log_scale, want_d.data(), Q, "delta");
-            check_row(rc.lambda.data() + (si * Q + q) * M, ex, r.log_scale, want_l.data(), M, "lambda");
+            const auto s_ = static_cast<int>(si);
+            const auto q_ = static_cast<Eigen::Index>(q);
+            check_row(rc.delta_block(s_).row(q_).data(), ex, r.log_scale, want_d.data(), Q, "delta");
+            check_row(rc.lambda_block(s_).row(q_).data(), ex, r.log_scale, want_l.data(), M, "lambda");
           }
         }
       }
