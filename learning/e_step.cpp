@@ -1,7 +1,9 @@
 #include "learning/e_step.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -28,8 +30,21 @@ constexpr double kDirectLog = -700.0;
 constexpr double kRenormalizeBelow = 0x1p-200;
 constexpr double kLn2 = 0.693147180559945309417232121458176568;
 
-// 2^k for k <= 0: 0 below the subnormal range.
-double pow2(int k) { return std::ldexp(1.0, k); }
+// 2^k: in the normal range built from its bits (std::ldexp is a library call, and the exact
+// pass asks for one per decision), else ldexp (subnormal, 0 below, inf above). The same value.
+inline double pow2(int k) {
+  if (k >= -1022 && k <= 1023) return std::bit_cast<double>(static_cast<std::uint64_t>(k + 1023) << 52);
+  return std::ldexp(1.0, k);
+}
+
+// std::frexp(x, e) for x > 0, from the bits when x is normal (a mantissa in [0.5, 1)).
+inline double frexp_positive(double x, int& e) {
+  const auto bits = std::bit_cast<std::uint64_t>(x);
+  const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+  if (biased == 0 || biased == 0x7ff) return std::frexp(x, &e);
+  e = biased - 1022;
+  return std::bit_cast<double>((bits & ~(std::uint64_t{0x7ff} << 52)) | (std::uint64_t{1022} << 52));
+}
 
 // exp(d), d <= 0, as a mantissa and a binary exponent: the double exp(d) at exponent 0 where
 // that is a normal double (a single scale's factor, bit for bit), else computed from d.
@@ -267,7 +282,7 @@ void backward_n(const Controller& c, const RowMatrix& delta_t, const detail::Age
       add_at(S, ES, C[j], Ce[j]);
       if (S > 0.0 && S < kRenormalizeBelow) {  // a power of two: nothing computed from S rounds differently
         int e = 0;
-        S = std::frexp(S, &e);
+        S = frexp_positive(S, e);
         ES += e;
       }
     } else {
@@ -497,6 +512,7 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
     // Each term against the chunk's reference: exp(d) as a single scale computes it, or, far
     // below the reference (where that double loses digits or is 0), a mantissa and an exponent.
     // A term below exp(kDirectLog) adds nothing to the objective (>= 1) at double precision.
+    bool scaled_terms = false;  // some term carries an exponent of its own
     for (std::size_t e = eb; e < ee; ++e) {
       const double lw = ch.log_w[e - eb];
       int& te = ch.log_w_exp[e - eb];
@@ -510,6 +526,7 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
         const auto [m, x] = split_exp(lw - ch.ref);
         ch.log_w[e - eb] = m;
         te = x;
+        scaled_terms = scaled_terms || x != 0;
       }
     }
 
@@ -524,9 +541,16 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
       int* Ce = ch.weight_exp.data() + pos[n];
       std::fill(C, C + J, 0.0);
       std::fill(Ce, Ce + J, 0);
-      for (std::size_t e = eb; e < ee; ++e) {
-        const int j = d.last[e * N + n];
-        if (j >= 0) add_at(C[j], Ce[j], ch.log_w[e - eb], ch.log_w_exp[e - eb]);
+      if (scaled_terms) {
+        for (std::size_t e = eb; e < ee; ++e) {
+          const int j = d.last[e * N + n];
+          if (j >= 0) add_at(C[j], Ce[j], ch.log_w[e - eb], ch.log_w_exp[e - eb]);
+        }
+      } else {  // every term at exponent 0: add_at is this sum, bit for bit (terms >= 0)
+        for (std::size_t e = eb; e < ee; ++e) {
+          const int j = d.last[e * N + n];
+          if (j >= 0) C[j] += ch.log_w[e - eb];
+        }
       }
       std::size_t jstart = J;
       while (jstart > 0 && !(C[jstart - 1] > 0.0)) --jstart;

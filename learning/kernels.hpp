@@ -19,6 +19,11 @@
 
 namespace learning::detail {
 
+// The kernels are forced inline: left to itself, GCC calls some of them out of line (through the
+// PLT, from the shared library) from the larger exact backward pass, which costs ~10% at |Q| = 10.
+// Inlining changes no rounding (SSE2, no FMA contraction).
+#define MACDEC_KERNEL EIGEN_ALWAYS_INLINE
+
 template <int QN>
 using Vec = Eigen::Matrix<double, QN, 1>;
 template <int QN>
@@ -40,14 +45,14 @@ using CountBlockMap = Eigen::Map<Eigen::Matrix<double, QN, QN, Eigen::RowMajor>>
 // lambda0), so that the kernels see QN at compile time.
 // Column m of a |Q| x K row-major block: lambda(., o, m), lambda0(., m) or a count column.
 template <int QN, class Block>
-auto column_map(Block&& b, Eigen::Index m) {
+MACDEC_KERNEL auto column_map(Block&& b, Eigen::Index m) {
   using Pointer = decltype(b.col(m).data());
   using Map = std::conditional_t<std::is_const_v<std::remove_pointer_t<Pointer>>, ConstColumnMap<QN>, ColumnMap<QN>>;
   return Map(b.col(m).data(), b.rows(), Eigen::InnerStride<>(b.outerStride()));
 }
 // A whole |Q| x |Q| block (delta(., o, .), its transpose, or its counts); its rows are contiguous.
 template <int QN, class Block>
-auto square_map(Block&& b) {
+MACDEC_KERNEL auto square_map(Block&& b) {
   using Pointer = decltype(b.data());
   using Map = std::conditional_t<std::is_const_v<std::remove_pointer_t<Pointer>>, BlockMap<QN>, CountBlockMap<QN>>;
   eigen_assert(b.rows() == b.cols() && b.outerStride() == b.cols());
@@ -56,13 +61,13 @@ auto square_map(Block&& b) {
 
 // sum_i x_i and sum_i x_i y_i, left to right (Eigen's sum() and dot() sum in a tree).
 template <class X>
-double seq_sum(const X& x) {
+MACDEC_KERNEL double seq_sum(const X& x) {
   double s = 0.0;
   for (Eigen::Index i = 0; i < x.size(); ++i) s += x[i];
   return s;
 }
 template <class X, class Y>
-double seq_dot(const X& x, const Y& y) {
+MACDEC_KERNEL double seq_dot(const X& x, const Y& y) {
   double s = 0.0;
   for (Eigen::Index i = 0; i < x.size(); ++i) s += x[i] * y[i];
   return s;
@@ -71,7 +76,7 @@ double seq_dot(const X& x, const Y& y) {
 // out = B^T x as the sum of the rows of B scaled by x, in row order: out_i = (((0 + x_0 B_0i) +
 // x_1 B_1i) + ...). `out` must not alias B or x.
 template <int QN, class X, class Out>
-void rows_times(const BlockMap<QN>& B, const X& x, Out& out) {
+MACDEC_KERNEL void rows_times(const BlockMap<QN>& B, const X& x, Out& out) {
   if constexpr (QN == Eigen::Dynamic) {  // plain loops: cheaper than Eigen's run-time-sized ones here
     const Eigen::Index n = B.rows();
     double* o = out.data();
@@ -94,9 +99,9 @@ void rows_times(const BlockMap<QN>& B, const X& x, Out& out) {
 struct Share {
   double S, Z, r;
   bool safe;
-  Share(double S_, double Z_) : S(S_), Z(Z_), r(S_ / Z_), safe(std::isfinite(r)) {}
+  MACDEC_KERNEL Share(double S_, double Z_) : S(S_), Z(Z_), r(S_ / Z_), safe(std::isfinite(r)) {}
   template <class Out, class X, class Y>
-  void into(Out&& out, double lead, const X& x, const Y& y) const {
+  MACDEC_KERNEL void into(Out&& out, double lead, const X& x, const Y& y) const {
     if (safe)
       out = ((r * lead) * x).cwiseProduct(y);
     else
@@ -104,7 +109,7 @@ struct Share {
   }
   // out += the share, in one pass (the same sums as into() followed by out += g).
   template <class Out, class X, class Y>
-  void add_to(Out&& out, double lead, const X& x, const Y& y) const {
+  MACDEC_KERNEL void add_to(Out&& out, double lead, const X& x, const Y& y) const {
     if (safe)
       out += ((r * lead) * x).cwiseProduct(y);
     else
@@ -114,7 +119,7 @@ struct Share {
 
 // alphahat_j *= 1 / s, or /= s when 1 / s overflows (s subnormal).
 template <class A>
-void normalize_by(A& a, double s) {
+MACDEC_KERNEL void normalize_by(A& a, double s) {
   const double inv = 1.0 / s;
   if (std::isfinite(inv))
     a *= inv;
