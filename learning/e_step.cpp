@@ -22,6 +22,7 @@ constexpr double kRescaleMargin = 300.0;
 // Block scales (e_step.hpp): a value x with exponent e stands for x * 2^e. kNoExponent marks an
 // empty block (or weight), which takes the exponent of its first contribution.
 constexpr int kNoExponent = std::numeric_limits<int>::min();
+static_assert((kNoExponent & 0x7fffffff) == 0, "the plain-pass test in run_chunk masks the sign bit");
 // A term exp(d) with d >= this is taken as the double exp(d) at exponent 0, which is what a
 // single scale computes; below, it is split into a mantissa in [1, 2) and an exponent.
 constexpr double kDirectLog = -700.0;
@@ -219,6 +220,7 @@ struct ChunkScratch {
   std::vector<double> log_w;       // per epoch of the episode: its term, at the exponent log_w_exp
   std::vector<int> log_w_exp;
   std::vector<std::size_t> pos;    // per agent: its first decision in the episode's rows
+  std::vector<detail::AgentDecisions> decisions;  // per agent: its decisions in the episode
   std::vector<double> work;        // 4 x max nodes: the backward vectors when |Q| is not fixed at compile time
   std::vector<AgentCounts> counts;
   double ref = kNegInf;            // provisional reference
@@ -418,6 +420,7 @@ EStep::EStep(const LearningData& data, std::span<const ControllerShape> shapes, 
     ch->log_w_exp.resize(max_epochs);
     ch->work.resize(4 * stride);
     ch->pos.resize(shapes_.size());
+    ch->decisions.resize(shapes_.size());
     ch->counts.resize(shapes_.size());
     for (std::size_t n = 0; n < shapes_.size(); ++n)
       shape_counts(ch->counts[n], shapes_[n], data.seen_observations[n].size());
@@ -479,7 +482,7 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
     const std::size_t first = d.decision_begin[k * N];
     // Forward messages of every agent.
     for (std::size_t n = 0; n < N; ++n) {
-      const detail::AgentDecisions dec = detail::decisions_of(d, k, n);
+      const detail::AgentDecisions& dec = ch.decisions[n] = detail::decisions_of(d, k, n);
       const std::size_t J = dec.size();
       pos[n] = d.decision_begin[k * N + n] - first;
       detail::forward(controller.agents[n], dec, alpha_rows(n, J), std::span(ch.scale).subspan(pos[n], J),
@@ -533,7 +536,7 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
     // Combined backward message and counts, agent by agent.
     for (std::size_t n = 0; n < N; ++n) {
       const Controller& c = controller.agents[n];
-      const detail::AgentDecisions dec = detail::decisions_of(d, k, n);
+      const detail::AgentDecisions& dec = ch.decisions[n];
       const std::size_t J = dec.size();
       if (J == 0) continue;
       // Ctilde_j: the terms w_e / exp(ref) of the epochs whose last decision of agent n is j.
@@ -557,13 +560,14 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
       if (jstart == 0) continue;
       // The pass without exponents when it would compute the same (backward_n): every weight at
       // exponent 0 and >= kRenormalizeBelow, every block it reaches empty or at exponent 0.
-      bool plain = true;
+      // (Bitwise, without branches: which weights and blocks qualify is data-dependent. An
+      // exponent is 0 or kNoExponent exactly when its bits other than the sign are 0.)
       const AgentCounts& cn = ch.counts[n];
-      for (std::size_t j = 0; j < jstart && plain; ++j) {
-        plain = C[j] == 0.0 || (Ce[j] == 0 && C[j] >= kRenormalizeBelow);
-        const int be = j == 0 ? cn.first_exponent : cn.block_exponent[static_cast<std::size_t>(dec.slot[j])];
-        plain = plain && (be == 0 || be == kNoExponent);
-      }
+      const int* block_exp = cn.block_exponent.data();
+      bool plain = (cn.first_exponent & 0x7fffffff) == 0;
+      for (std::size_t j = 0; j < jstart; ++j)
+        plain &= (C[j] == 0.0) | ((Ce[j] == 0) & (C[j] >= kRenormalizeBelow));
+      for (std::size_t j = 1; j < jstart; ++j) plain &= (block_exp[dec.slot[j]] & 0x7fffffff) == 0;
       detail::with_nodes(c.nodes(), [&](auto qn) {
         const auto run = [&](auto exact) {
           backward_n<decltype(qn)::value, decltype(exact)::value>(
