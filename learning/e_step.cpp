@@ -223,6 +223,9 @@ struct ChunkScratch {
   std::vector<detail::AgentDecisions> decisions;  // per agent: its decisions in the episode
   std::vector<double> work;        // 4 x max nodes: the backward vectors when |Q| is not fixed at compile time
   std::vector<AgentCounts> counts;
+  // Per agent: whether some block may be at an exponent other than 0 (set by an exact pass or a
+  // rescale with an exponent; cleared with the counts). While clear, no block needs checking.
+  std::vector<char> scaled_blocks;
   double ref = kNegInf;            // provisional reference
   double objective = 0.0;          // sum of exp(log w - ref)
 };
@@ -421,6 +424,7 @@ EStep::EStep(const LearningData& data, std::span<const ControllerShape> shapes, 
     ch->work.resize(4 * stride);
     ch->pos.resize(shapes_.size());
     ch->decisions.resize(shapes_.size());
+    ch->scaled_blocks.assign(shapes_.size(), 0);
     ch->counts.resize(shapes_.size());
     for (std::size_t n = 0; n < shapes_.size(); ++n)
       shape_counts(ch->counts[n], shapes_[n], data.seen_observations[n].size());
@@ -470,6 +474,7 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
   const LearningData& d = data_;
   const auto N = static_cast<std::size_t>(d.agents);
   for (auto& c : ch.counts) zero_counts(c);
+  std::fill(ch.scaled_blocks.begin(), ch.scaled_blocks.end(), 0);
   ch.ref = kNegInf;
   ch.objective = 0.0;
   std::size_t* pos = ch.pos.data();  // agent n's first decision in the episode's rows
@@ -509,6 +514,7 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
       const double f = std::exp(ch.ref - ref_k);
       const auto fs = split_exp(ch.ref - ref_k);
       for (auto& c : ch.counts) scale_counts(c, fs);
+      if (fs.second != 0) std::fill(ch.scaled_blocks.begin(), ch.scaled_blocks.end(), 1);
       ch.objective *= f;
       ch.ref = ref_k;
     }
@@ -564,20 +570,25 @@ void EStep::run_chunk(Chunk& ch, const JointController& controller, double tempe
       // exponent is 0 or kNoExponent exactly when its bits other than the sign are 0.)
       const AgentCounts& cn = ch.counts[n];
       const int* block_exp = cn.block_exponent.data();
-      bool plain = (cn.first_exponent & 0x7fffffff) == 0;
+      bool plain = true;
       for (std::size_t j = 0; j < jstart; ++j)
         plain &= (C[j] == 0.0) | ((Ce[j] == 0) & (C[j] >= kRenormalizeBelow));
-      for (std::size_t j = 1; j < jstart; ++j) plain &= (block_exp[dec.slot[j]] & 0x7fffffff) == 0;
+      if (ch.scaled_blocks[n] != 0) {
+        plain &= (cn.first_exponent & 0x7fffffff) == 0;
+        for (std::size_t j = 1; j < jstart; ++j) plain &= (block_exp[dec.slot[j]] & 0x7fffffff) == 0;
+      }
       detail::with_nodes(c.nodes(), [&](auto qn) {
         const auto run = [&](auto exact) {
           backward_n<decltype(qn)::value, decltype(exact)::value>(
               c, delta_transposed_[n], dec.first(jstart), alpha_rows(n, jstart), Weights{{C, jstart}, {Ce, jstart}},
               ch.counts[n], ch.work);
         };
-        if (plain)
+        if (plain) {
           run(std::false_type{});
-        else
+        } else {
           run(std::true_type{});
+          ch.scaled_blocks[n] = 1;
+        }
       });
     }
   }
