@@ -11,6 +11,7 @@ add_library(macdec_experiments
   on_policy.cpp
   controller_policy.cpp
   sweep/algorithms.cpp
+  sweep/grid_axes.cpp
   controller_fingerprint.cpp
   sar_episode_source.cpp
   dpomdp/dpomdp_episode_source.cpp

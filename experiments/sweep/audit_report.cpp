@@ -82,15 +82,21 @@ SweepAudit estimator_audit(const std::map<CellKey, CellRecord>& records, const s
 std::string audit_csv(const SweepAudit& audit) {
   std::ostringstream out;
   out << std::setprecision(17);
-  out << "estimator,scope,algorithm,rho,K,M,Q,controllers,undefined,bias,rmse,spearman,kendall,regret_at_1\n";
+  std::vector<GroupKey> groups;
+  for (const auto& r : audit.rows)
+    if (!r.overall) groups.push_back(r.group);
+  const std::vector<std::string> axes = axis_names(groups);
+  out << "estimator,scope,algorithm,rho,K,M,Q";
+  for (const auto& name : axes) out << "," << name;
+  out << ",controllers,undefined,bias,rmse,spearman,kendall,regret_at_1\n";
   auto cell = [&](const std::optional<double>& x) -> std::ostream& { return x ? out << *x : out; };
   for (const auto& r : audit.rows) {
     out << r.estimator << "," << (r.overall ? "all" : "group") << ",";
     if (r.overall)
-      out << ",,,,,";
+      out << ",,,,," << std::string(axes.size(), ',');
     else
       out << algorithm_name(r.group.algorithm) << "," << r.group.rho << "," << r.group.K << "," << r.group.M << ","
-          << r.group.Q << ",";
+          << r.group.Q << axis_columns(r.group, axes) << ",";
     out << r.stats.controllers << "," << r.stats.unusable << ",";
     cell(r.stats.bias) << ",";
     cell(r.stats.rmse) << ",";
@@ -113,9 +119,11 @@ nlohmann::json audit_json(const SweepAudit& audit) {
                      {"spearman", number(r.stats.spearman)},
                      {"kendall", number(r.stats.kendall_tau_b)},
                      {"regret_at_1", number(r.stats.regret_at_1)}};
-    if (!r.overall)
+    if (!r.overall) {
       j["group"] = {{"algorithm", algorithm_name(r.group.algorithm)}, {"rho", r.group.rho}, {"K", r.group.K},
                     {"M", r.group.M}, {"Q", r.group.Q}};
+      if (!r.group.axes.empty()) j["group"]["axes"] = axes_json(r.group.axes);
+    }
     rows.push_back(std::move(j));
   }
   nlohmann::json within = nlohmann::json::object();

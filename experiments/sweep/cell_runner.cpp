@@ -45,6 +45,7 @@ learning::JointController learn(const SweepConfig& config, const CellKey& key, c
   run.seeds.rollouts = seed_for(config, key.repetition, SeedPurpose::rollouts);
   run.seeds.simulation = seed_for(config, key.repetition, SeedPurpose::simulation);
   run.restrict_to_initiation_sets = config.restrict_to_initiation_sets;
+  const learning::LearnerSettings& settings = config.settings_of(learner, key.axes);
   run.rollout_return = [&scenario, &pool](const learning::JointController& c, std::uint64_t seed, std::size_t episodes) {
     return evaluate_on_policy(scenario, controller_policy_factory(std::make_shared<const learning::JointController>(c)),
                               seed, episodes, pool)
@@ -59,11 +60,14 @@ learning::JointController learn(const SweepConfig& config, const CellKey& key, c
   }
   // The run holds one controller (its per-iteration objectives are negligible beside it).
   const std::size_t run_bytes = controller_bytes(data.train.shapes(std::vector<int>{key.Q}));
-  run.share_run = [&shared, &key, run_bytes](int slot, int iteration, const std::function<learning::PoemResult()>& go) {
+  // The first run depends on what PoEM reads: the cell's axes that apply to PoEM.
+  const AxisValues first_run_axes = axes_for(algorithm_named("poem"), key.axes);
+  run.share_run = [&shared, &key, &first_run_axes, run_bytes](int slot, int iteration,
+                                                             const std::function<learning::PoemResult()>& go) {
     if (slot != 0 || iteration != 1) return go();
-    return shared.first_run.get(FirstRunKey(key.rho, key.repetition, key.K, key.Q), run_bytes, go);
+    return shared.first_run.get(FirstRunKey(key.rho, key.repetition, key.K, key.Q, first_run_axes), run_bytes, go);
   };
-  learning::LearnerResult result = learner.learn(config.settings_of(learner), run);
+  learning::LearnerResult result = learner.learn(settings, run);
   m.poem_iterations = result.poem_iterations;
   m.poem_runs = result.poem_runs;
   m.isem_restarts = result.isem_restarts;
@@ -78,12 +82,16 @@ learning::JointController learn(const SweepConfig& config, const CellKey& key, c
 
 }  // namespace
 
-FirstRunKey::FirstRunKey(double rho_, int repetition_, int K_, int Q_)
-    : rho(rho_), repetition(repetition_), K(K_), Q(Q_) {
+FirstRunKey::FirstRunKey(double rho_, int repetition_, int K_, int Q_, AxisValues axes_)
+    : rho(rho_), repetition(repetition_), K(K_), Q(Q_), axes(std::move(axes_)) {
   std::uint64_t bits;
   std::memcpy(&bits, &rho, sizeof bits);
   digest = bits;
   for (const int v : {repetition, K, Q}) digest = digest * 0x100000001b3ULL ^ static_cast<std::uint64_t>(v);
+  for (const AxisValue& a : axes) {
+    std::memcpy(&bits, &a.value, sizeof bits);
+    digest = digest * 0x100000001b3ULL ^ bits;
+  }
 }
 
 std::optional<CellKey> same_record_as(const SweepConfig& config, const CellKey& key) {
@@ -93,6 +101,7 @@ std::optional<CellKey> same_record_as(const SweepConfig& config, const CellKey& 
     return std::nullopt;
   CellKey poem = key;
   poem.algorithm = poem_algorithm;
+  poem.axes = axes_for(poem_algorithm, key.axes);  // iSEM's own axes do not change M = 1's run
   return poem;
 }
 
@@ -107,7 +116,7 @@ std::map<CellKey, CellRecord> with_simulated_episodes(const SweepConfig& config,
   for (auto& [key, r] : out)
     if (std::string(selection_name(key.algorithm)) == "rollouts")
       r.metrics.simulated_episodes = static_cast<std::uint64_t>(r.metrics.poem_runs) *
-                                     static_cast<std::uint64_t>(config.isem().rollout_episodes);
+                                     static_cast<std::uint64_t>(config.isem(key.axes).rollout_episodes);
   return out;
 }
 
@@ -118,9 +127,10 @@ CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models:
   auto& m = record.metrics;
   const auto data = cache.get(key.rho, key.repetition);
   m.collect_seconds = data->collect_seconds;  // shared by the cells of the repetition
+  const EvaluationSettings& evaluation = config.evaluation_of(key.axes);
 
   const auto t_learn = Clock::now();
-  const auto prepared = cache.prepared(key.rho, key.repetition, key.K);
+  const auto prepared = cache.prepared(key.rho, key.repetition, key.K, evaluation.eval_episodes(key.K));
   bool learner_scored_eval = false;
   const learning::JointController best = learn(config, key, scenario, *prepared, shared, pool, m, learner_scored_eval,
                                                cache.scenario_hash());
@@ -128,14 +138,15 @@ CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models:
 
   const auto t_eval = Clock::now();
   // Off-policy on D_test, of the policy that is executed.
+  const auto d_test = cache.test(key.rho, key.repetition, evaluation.test_episodes);
   const learning::JointController executed =
-      config.restrict_to_initiation_sets ? learning::executed_controller(best, data->test) : best;
-  const auto test = learning::evaluate_off_policy(data->test, executed);
+      config.restrict_to_initiation_sets ? learning::executed_controller(best, *d_test) : best;
+  const auto test = learning::evaluate_off_policy(*d_test, executed);
   m.test_value = test.value;
   m.test_ess = test.effective_sample_size;
   std::vector<learning::Estimator> estimators;
-  for (const auto& name : config.evaluation.estimators) estimators.push_back(learning::parse_estimator(name));
-  for (const auto& e : learning::estimate(data->test, executed, estimators))
+  for (const auto& name : evaluation.estimators) estimators.push_back(learning::parse_estimator(name));
+  for (const auto& e : learning::estimate(*d_test, executed, estimators))
     m.estimates[std::string(learning::estimator_name(e.estimator))] = {
         e.defined ? e.value : std::nan(""), e.log_abs_value, e.sign, e.effective_sample_size, e.largest_episode_share};
   // A learner that scores nothing on D_eval gets eq. 1 there, of the executed controller.
@@ -144,7 +155,7 @@ CellRecord run_cell(const SweepConfig& config, const CellKey& key, const models:
   // The learned controller is simulated (the executor applies the initiation sets itself).
   const auto controller = std::make_shared<const learning::JointController>(best);
   const std::uint64_t seed = seed_for(config, key.repetition, SeedPurpose::onpolicy);
-  const auto episodes = static_cast<std::size_t>(config.evaluation.onpolicy_episodes);
+  const auto episodes = static_cast<std::size_t>(evaluation.onpolicy_episodes);
   const auto on = shared.onpolicy.get(best, seed, episodes, [&] {
     return evaluate_on_policy(scenario, controller_policy_factory(controller), seed, episodes, pool);
   });

@@ -22,13 +22,15 @@ std::optional<CellKey> same_record_as(const SweepConfig& config, const CellKey& 
 // `source`'s record under `key` (metrics and timings as they are: the same work).
 CellRecord alias_record(const CellRecord& source, const CellKey& key);
 
-// The first PoEM run of a (rho, repetition, K, |Q_n|): slot 0 of iSEM's iteration 1 starts from
-// the same sample in PoEM and in every iSEM cell of it.
+// The first PoEM run of a (rho, repetition, K, |Q_n|, PoEM's axes): slot 0 of iSEM's iteration 1
+// starts from the same sample in PoEM and in every iSEM cell of it. `axes` are the extra axes
+// that apply to PoEM (its own fields and the evaluation's): an iSEM-only axis shares the run.
 struct FirstRunKey {
   std::uint64_t digest = 0;  // of the rest
   double rho = 0.0;
   int repetition = 0, K = 0, Q = 0;
-  FirstRunKey(double rho, int repetition, int K, int Q);
+  AxisValues axes;
+  FirstRunKey(double rho, int repetition, int K, int Q, AxisValues axes = {});
   bool operator==(const FirstRunKey&) const = default;
 };
 

@@ -175,8 +175,16 @@ struct Context {
   std::set<Algorithm> algorithms;
   std::vector<Algorithm> isem_variants;
   std::vector<int> isem_Ms;  // M > 1 (M = 1 is PoEM by construction)
+  // Every combination of the records' extra grid axes (grid_axes.hpp; one empty one without).
+  std::vector<AxisValues> combinations{AxisValues{}};
 
   std::map<int, double> values(const GroupKey& g) const { return by_repetition(records, g, get); }
+  // The group of `a` in the cell (rho, K, M, Q, axes): with the axes that apply to `a`.
+  GroupKey group(Algorithm a, double rho, int K, int M, int Q, const AxisValues& axes) const {
+    return {a, rho, K, M, Q, axes_for(a, axes)};
+  }
+  // The combinations of the axes that apply to `a` (each once).
+  std::vector<AxisValues> combinations_of(Algorithm a) const { return combinations_for(a, combinations); }
   bool has(Algorithm a) const { return algorithms.count(a) != 0; }
 };
 
@@ -185,14 +193,16 @@ struct Context {
 template <class F>
 void for_each_isem_cell(const Context& x, F&& f) {
   for (Algorithm v : x.isem_variants)
-    for (double rho : x.rhos)
-      for (int K : x.Ks)
-        for (int Q : x.Qs)
-          for (int M : x.isem_Ms) f(v, rho, K, Q, M);
+    for (const AxisValues& axes : x.combinations_of(v))
+      for (double rho : x.rhos)
+        for (int K : x.Ks)
+          for (int Q : x.Qs)
+            for (int M : x.isem_Ms) f(v, rho, K, Q, M, axes);
 }
 
-std::string where(double rho, int K, int M, int Q) {
-  return "rho=" + fmt(rho) + " K=" + std::to_string(K) + " M=" + std::to_string(M) + " Q=" + std::to_string(Q);
+std::string where(double rho, int K, int M, int Q, const AxisValues& axes = {}) {
+  return "rho=" + fmt(rho) + " K=" + std::to_string(K) + " M=" + std::to_string(M) + " Q=" + std::to_string(Q) +
+         axes_text(axes);
 }
 
 ClaimResult make_claim(std::string id, std::string statement, const std::string& metric, std::string rule) {
@@ -256,15 +266,16 @@ ClaimResult claim_c1(const Context& x) {
   const int lo = *x.Ks.begin(), hi = *x.Ks.rbegin();
   for (Algorithm a : x.algorithms) {
     if (!has_nodes(a)) continue;
-    for (double rho : x.rhos)
-      for (int Q : x.Qs)
-        for (int M : (a == poem_algorithm() ? std::set<int>{1} : x.Ms)) {
-          const auto v_lo = x.values({a, rho, lo, M, Q}), v_hi = x.values({a, rho, hi, M, Q});
-          if (v_lo.empty() || v_hi.empty()) continue;
-          count(c, independent(v_lo, v_hi, x.judge),
-                std::string(algorithm_name(a)) + " rho=" + fmt(rho) + " M=" + std::to_string(M) + " Q=" +
-                    std::to_string(Q) + " K " + std::to_string(lo) + " -> " + std::to_string(hi));
-        }
+    for (const AxisValues& axes : x.combinations_of(a))
+      for (double rho : x.rhos)
+        for (int Q : x.Qs)
+          for (int M : (a == poem_algorithm() ? std::set<int>{1} : x.Ms)) {
+            const auto v_lo = x.values(x.group(a, rho, lo, M, Q, axes)), v_hi = x.values(x.group(a, rho, hi, M, Q, axes));
+            if (v_lo.empty() || v_hi.empty()) continue;
+            count(c, independent(v_lo, v_hi, x.judge),
+                  std::string(algorithm_name(a)) + " rho=" + fmt(rho) + " M=" + std::to_string(M) + " Q=" +
+                      std::to_string(Q) + axes_text(axes) + " K " + std::to_string(lo) + " -> " + std::to_string(hi));
+          }
   }
   return c;
 }
@@ -275,9 +286,10 @@ ClaimResult claim_c2(const Context& x) {
                              "per iSEM variant and cell (rho, K, Q, M > 1): paired difference iSEM - PoEM over "
                              "repetitions");
   if (!x.has(poem_algorithm())) return c;
-  for_each_isem_cell(x, [&](Algorithm v, double rho, int K, int Q, int M) {
-    const auto cmp = paired(x.values({poem_algorithm(), rho, K, 1, Q}), x.values({v, rho, K, M, Q}), x.judge);
-    if (cmp.diff.n > 0) count(c, cmp, std::string(algorithm_name(v)) + " " + where(rho, K, M, Q));
+  for_each_isem_cell(x, [&](Algorithm v, double rho, int K, int Q, int M, const AxisValues& axes) {
+    const auto cmp = paired(x.values(x.group(poem_algorithm(), rho, K, 1, Q, axes)), x.values(x.group(v, rho, K, M, Q, axes)),
+                            x.judge);
+    if (cmp.diff.n > 0) count(c, cmp, std::string(algorithm_name(v)) + " " + where(rho, K, M, Q, axes));
   });
   return c;
 }
@@ -291,19 +303,20 @@ ClaimResult claim_c3(const Context& x) {
   if (x.Ms.size() < 2) return c;
   const int lo = *x.Ms.begin(), hi = *x.Ms.rbegin();
   for (Algorithm v : x.isem_variants)
-    for (double rho : x.rhos)
-      for (int K : x.Ks)
-        for (int Q : x.Qs) {
-          const auto v_lo = x.values({v, rho, K, lo, Q}), v_hi = x.values({v, rho, K, hi, Q});
-          if (v_lo.empty() || v_hi.empty()) continue;
-          const Comparison cmp = independent(v_lo, v_hi, x.judge);
-          const VarianceComparison var = variance_lower(v_lo, v_hi, x.judge);
-          count(c, cmp.outcome == Outcome::better && var.lower, cmp.outcome == Outcome::no_difference,
-                std::string(algorithm_name(v)) + " rho=" + fmt(rho) + " K=" + std::to_string(K) + " Q=" +
-                    std::to_string(Q) + " M " + std::to_string(lo) + " -> " + std::to_string(hi) + ": " + cmp.text() +
-                    "; " + var.text() + (var.lower ? ", spread shrinks" : ", spread does not shrink"),
-                std::max(cmp.p, var.f.p));
-        }
+    for (const AxisValues& axes : x.combinations_of(v))
+      for (double rho : x.rhos)
+        for (int K : x.Ks)
+          for (int Q : x.Qs) {
+            const auto v_lo = x.values(x.group(v, rho, K, lo, Q, axes)), v_hi = x.values(x.group(v, rho, K, hi, Q, axes));
+            if (v_lo.empty() || v_hi.empty()) continue;
+            const Comparison cmp = independent(v_lo, v_hi, x.judge);
+            const VarianceComparison var = variance_lower(v_lo, v_hi, x.judge);
+            count(c, cmp.outcome == Outcome::better && var.lower, cmp.outcome == Outcome::no_difference,
+                  std::string(algorithm_name(v)) + " rho=" + fmt(rho) + " K=" + std::to_string(K) + " Q=" +
+                      std::to_string(Q) + axes_text(axes) + " M " + std::to_string(lo) + " -> " + std::to_string(hi) +
+                      ": " + cmp.text() + "; " + var.text() + (var.lower ? ", spread shrinks" : ", spread does not shrink"),
+                  std::max(cmp.p, var.f.p));
+          }
   return c;
 }
 
@@ -317,6 +330,7 @@ ClaimResult claim_c4(const Context& x) {
                              "largest of these tests' p");
   if (!x.has(poem_algorithm()) || x.Qs.size() < 2) return c;
   for (Algorithm v : x.isem_variants)
+    for (const AxisValues& axes : x.combinations_of(v))
     for (double rho : x.rhos)
       for (int K : x.Ks)
         for (int M : x.isem_Ms) {
@@ -324,7 +338,8 @@ ClaimResult claim_c4(const Context& x) {
           double p = 0.0;
           std::vector<std::map<int, double>> gaps;  // per Q, by repetition
           for (int Q : x.Qs) {
-            const auto po = x.values({poem_algorithm(), rho, K, 1, Q}), is = x.values({v, rho, K, M, Q});
+            const auto po = x.values(x.group(poem_algorithm(), rho, K, 1, Q, axes)),
+                       is = x.values(x.group(v, rho, K, M, Q, axes));
             const auto cmp = paired(po, is, x.judge);
             if (cmp.diff.n == 0) continue;
             all_better = all_better && cmp.outcome == Outcome::better;
@@ -334,7 +349,7 @@ ClaimResult claim_c4(const Context& x) {
             for (const auto& [rep, vi] : is)
               if (auto it = po.find(rep); it != po.end()) g[rep] = vi - it->second;
             gaps.push_back(std::move(g));
-            c.details.push_back(std::string(algorithm_name(v)) + " " + where(rho, K, M, Q) + ": " + cmp.text());
+            c.details.push_back(std::string(algorithm_name(v)) + " " + where(rho, K, M, Q, axes) + ": " + cmp.text());
           }
           if (gaps.size() != x.Qs.size()) continue;
           // paired(a, b) tests b - a: here gap(lo) - gap(hi), "the gap at the largest Q is smaller".
@@ -343,7 +358,7 @@ ClaimResult claim_c4(const Context& x) {
           p = std::max(p, narrowing.p);
           count(c, all_better && narrows, all_same,
                 std::string(algorithm_name(v)) + " rho=" + fmt(rho) + " K=" + std::to_string(K) + " M=" +
-                    std::to_string(M) + ": gap " + fmt(narrowing.b.mean) + " at Q=" + std::to_string(*x.Qs.begin()) +
+                    std::to_string(M) + axes_text(axes) + ": gap " + fmt(narrowing.b.mean) + " at Q=" + std::to_string(*x.Qs.begin()) +
                     ", " + fmt(narrowing.a.mean) + " at Q=" + std::to_string(*x.Qs.rbegin()) + "; narrowing " +
                     fmt(narrowing.mean_diff) + ", paired t=" + fmt(narrowing.t, 3) + ", p=" + fmt(narrowing.p, 3) +
                     ", threshold " + fmt(narrowing.threshold, 3) + (narrows ? " (narrows)" : " (does not narrow)"),
@@ -359,12 +374,12 @@ ClaimResult claim_c5(const Context& x) {
                              "repetitions, one-sided at alpha, and iSEM's standard deviation below PoEM's by at least "
                              "the threshold (both within it: no difference); Levene's test (Brown-Forsythe) beside it");
   if (!x.has(poem_algorithm())) return c;
-  for_each_isem_cell(x, [&](Algorithm v, double rho, int K, int Q, int M) {
-    const auto is = x.values({v, rho, K, M, Q}), po = x.values({poem_algorithm(), rho, K, 1, Q});
+  for_each_isem_cell(x, [&](Algorithm v, double rho, int K, int Q, int M, const AxisValues& axes) {
+    const auto is = x.values(x.group(v, rho, K, M, Q, axes)), po = x.values(x.group(poem_algorithm(), rho, K, 1, Q, axes));
     if (is.size() < 2 || po.size() < 2) return;
     const VarianceComparison var = variance_lower(po, is, x.judge);
     count(c, var.lower, var.no_difference,
-          std::string(algorithm_name(v)) + " " + where(rho, K, M, Q) + ": PoEM -> iSEM " + var.text(), var.f.p);
+          std::string(algorithm_name(v)) + " " + where(rho, K, M, Q, axes) + ": PoEM -> iSEM " + var.text(), var.f.p);
   });
   return c;
 }
@@ -381,9 +396,9 @@ ClaimResult claim_frequency(const Context& x, std::optional<Algorithm> only = st
   for (const auto& [key, r] : x.records)
     if (key.algorithm != frequency_algorithm() && (!only || key.algorithm == *only)) groups.insert(group_of(key));
   for (const auto& g : groups) {
-    const auto cmp = paired(x.values({frequency_algorithm(), g.rho, g.K, 1, 1}), x.values(g), x.judge);
+    const auto cmp = paired(x.values(x.group(frequency_algorithm(), g.rho, g.K, 1, 1, g.axes)), x.values(g), x.judge);
     if (cmp.diff.n == 0) continue;
-    count(c, cmp, std::string(algorithm_name(g.algorithm)) + " " + where(g.rho, g.K, g.M, g.Q));
+    count(c, cmp, std::string(algorithm_name(g.algorithm)) + " " + where(g.rho, g.K, g.M, g.Q, g.axes));
   }
   return c;
 }
@@ -405,14 +420,14 @@ ClaimResult claim_expert(const Context& x, std::optional<Algorithm> only = std::
     const Statistic s = stat_of(x.values(g));
     if (s.n == 0) continue;
     count(c, independent(x.expert->onpolicy_value, s, x.judge),
-          std::string(algorithm_name(g.algorithm)) + " " + where(g.rho, g.K, g.M, g.Q));
+          std::string(algorithm_name(g.algorithm)) + " " + where(g.rho, g.K, g.M, g.Q, g.axes));
   }
   return c;
 }
 
 Context make_context(const Records& records, const std::vector<ReferenceRow>& references, const std::string& metric,
                      const ClaimRule& rule) {
-  Context x{records, getter_of(metric), metric, Judge{0.0, rule}, nullptr, {}, {}, {}, {}, {}, {}, {}};
+  Context x{records, getter_of(metric), metric, Judge{0.0, rule}, nullptr, {}, {}, {}, {}, {}, {}, {}, {}};
   for (const auto& r : references)
     if (r.policy == "expert") x.expert = &r;
   if (x.expert) x.judge.expert = std::abs(x.expert->onpolicy_value.mean);
@@ -428,6 +443,9 @@ Context make_context(const Records& records, const std::vector<ReferenceRow>& re
     if (is_isem(a)) x.isem_variants.push_back(a);
   for (int m : x.Ms)
     if (m > 1) x.isem_Ms.push_back(m);
+  std::vector<AxisValues> present;
+  for (const auto& [k, r] : records) present.push_back(k.axes);
+  x.combinations = combinations_in(present);
   return x;
 }
 
@@ -475,38 +493,47 @@ std::string head_to_head_markdown(const Records& records, const std::vector<Refe
   std::ostringstream out;
   out << "| rho | K | M | Q | A | B | mean A | mean B | B - A (paired) | t | effect size d | threshold | verdict |\n"
       << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  auto name = [](const GroupKey& g) { return std::string(algorithm_name(g.algorithm)) + axes_text(g.axes); };
   for (double rho : x.rhos)
     for (int K : x.Ks)
       for (int Q : x.Qs)
         for (int M : x.Ms.empty() ? std::set<int>{1} : x.Ms) {
+        // Within a cell (rho, K, Q, M), a pair of groups is shown once: a learner that does not
+        // read an extra axis is the same group in each of its values.
+        std::set<std::pair<GroupKey, GroupKey>> shown;
+        std::set<GroupKey> shown_expert;
+        for (const AxisValues& axes : x.combinations) {
           // The learners of this cell: PoEM (M = 1), the iSEM variants at M, and the baseline.
           std::vector<GroupKey> learners;
           for (Algorithm a : x.algorithms) {
-            const GroupKey g = a == frequency_algorithm() ? GroupKey{a, rho, K, 1, 1}
-                               : a == poem_algorithm()    ? GroupKey{a, rho, K, 1, Q}
-                                                         : GroupKey{a, rho, K, M, Q};
+            const GroupKey g = a == frequency_algorithm() ? x.group(a, rho, K, 1, 1, axes)
+                               : a == poem_algorithm()    ? x.group(a, rho, K, 1, Q, axes)
+                                                         : x.group(a, rho, K, M, Q, axes);
             if (!x.values(g).empty()) learners.push_back(g);
           }
           if (learners.size() < 2) continue;
           for (std::size_t i = 0; i < learners.size(); ++i)
             for (std::size_t j = i + 1; j < learners.size(); ++j) {
+              if (!shown.insert({learners[i], learners[j]}).second) continue;
               const auto cmp = paired(x.values(learners[i]), x.values(learners[j]), x.judge);
               if (cmp.diff.n < 2) continue;
               const double d = cmp.diff.sd > 0 ? cmp.diff.mean / cmp.diff.sd : 0.0;
               out << "| " << fmt(rho) << " | " << K << " | " << M << " | " << Q << " | "
-                  << algorithm_name(learners[i].algorithm) << " | " << algorithm_name(learners[j].algorithm) << " | "
+                  << name(learners[i]) << " | " << name(learners[j]) << " | "
                   << fmt(cmp.a.mean) << " | " << fmt(cmp.b.mean) << " | " << fmt(cmp.mean_diff) << " +- "
                   << fmt(cmp.diff.se, 3) << " | " << fmt(cmp.t, 3) << " | " << fmt(d, 3) << " | " << fmt(cmp.threshold, 3)
                   << " | B " << outcome_name(cmp.outcome) << " |\n";
             }
           if (x.expert && metric == "onpolicy_value")
             for (const auto& g : learners) {
+              if (!shown_expert.insert(g).second) continue;
               const auto cmp = independent(x.expert->onpolicy_value, stat_of(x.values(g)), x.judge);
               out << "| " << fmt(rho) << " | " << K << " | " << M << " | " << Q << " | expert | "
-                  << algorithm_name(g.algorithm) << " | " << fmt(cmp.a.mean) << " | " << fmt(cmp.b.mean) << " | "
+                  << name(g) << " | " << fmt(cmp.a.mean) << " | " << fmt(cmp.b.mean) << " | "
                   << fmt(cmp.mean_diff) << " (Welch) | " << fmt(cmp.t, 3) << " | | " << fmt(cmp.threshold, 3) << " | B "
                   << outcome_name(cmp.outcome) << " |\n";
             }
+        }
         }
   return out.str();
 }

@@ -19,7 +19,17 @@ std::uint64_t seed_for(const SweepConfig& c, int repetition, SeedPurpose purpose
 DataCache::DataCache(const SweepConfig& config, const models::Scenario& scenario, std::string hash,
                      engine::ThreadPool& pool)
     : config_(config), scenario_(scenario), hash_(std::move(hash)), pool_(pool),
-      dir_(fs::path(config.output_dir) / "cache") {}
+      dir_(fs::path(config.output_dir) / "cache") {
+  int max_k = 0;
+  for (int k : config_.grid.K) max_k = std::max(max_k, k);
+  // The datasets are collected at the largest size any cell needs (episode k is the same at
+  // every size) and sliced.
+  for (const auto& s : config_.axis_settings) {
+    max_eval_ = std::max(max_eval_, s.evaluation.eval_episodes(max_k));
+    max_test_ = std::max(max_test_, s.evaluation.test_episodes);
+  }
+  for (const auto& s : config_.axis_settings) test_sizes_vary_ = test_sizes_vary_ || s.evaluation.test_episodes != max_test_;
+}
 
 std::shared_ptr<const RepetitionData> DataCache::get(double rho, int repetition) {
   std::shared_ptr<Slot<RepetitionData>> slot;
@@ -33,11 +43,11 @@ std::shared_ptr<const RepetitionData> DataCache::get(double rho, int repetition)
   return slot->data;
 }
 
-std::shared_ptr<const PreparedData> DataCache::prepared(double rho, int repetition, int K) {
+std::shared_ptr<const PreparedData> DataCache::prepared(double rho, int repetition, int K, int eval_episodes) {
   std::shared_ptr<Slot<PreparedData>> slot;
   {
     std::lock_guard lock(mutex_);
-    auto& s = prepared_[{rho, repetition, K}];
+    auto& s = prepared_[{rho, repetition, K, eval_episodes}];
     if (!s) s = std::make_shared<Slot<PreparedData>>();
     slot = s;
   }
@@ -45,8 +55,26 @@ std::shared_ptr<const PreparedData> DataCache::prepared(double rho, int repetiti
     const auto data = get(rho, repetition);
     auto out = std::make_shared<PreparedData>();
     out->train = learning::prepare(learning::slice(data->train, 0, static_cast<std::size_t>(K)));
-    out->eval = learning::prepare(learning::slice(data->eval, 0, static_cast<std::size_t>(config_.eval_episodes(K))));
+    out->eval = learning::prepare(learning::slice(data->eval, 0, static_cast<std::size_t>(eval_episodes)));
     slot->data = std::move(out);
+  });
+  return slot->data;
+}
+
+std::shared_ptr<const learning::LearningData> DataCache::test(double rho, int repetition, int episodes) {
+  const auto data = get(rho, repetition);
+  // The whole D_test: no copy (the only size without an axis of it).
+  if (episodes == max_test_) return std::shared_ptr<const learning::LearningData>(data, &data->test);
+  std::shared_ptr<Slot<learning::LearningData>> slot;
+  {
+    std::lock_guard lock(mutex_);
+    auto& s = tests_[{rho, repetition, episodes}];
+    if (!s) s = std::make_shared<Slot<learning::LearningData>>();
+    slot = s;
+  }
+  std::call_once(slot->once, [&] {
+    slot->data = std::make_shared<const learning::LearningData>(
+        learning::prepare(learning::slice(data->test_episodes, 0, static_cast<std::size_t>(episodes))));
   });
   return slot->data;
 }
@@ -82,11 +110,12 @@ std::shared_ptr<const RepetitionData> DataCache::build(double rho, int repetitio
   for (int k : config_.grid.K) max_k = std::max(max_k, k);
   out->train = dataset("train", rho, seed_for(config_, repetition, SeedPurpose::train), static_cast<std::size_t>(max_k),
                        out->collect_seconds);
-  out->eval = dataset("eval", rho, seed_for(config_, repetition, SeedPurpose::eval),
-                      static_cast<std::size_t>(config_.eval_episodes(max_k)), out->collect_seconds);
-  const auto test = dataset("test", rho, seed_for(config_, repetition, SeedPurpose::test),
-                            static_cast<std::size_t>(config_.evaluation.test_episodes), out->collect_seconds);
+  out->eval = dataset("eval", rho, seed_for(config_, repetition, SeedPurpose::eval), static_cast<std::size_t>(max_eval_),
+                      out->collect_seconds);
+  auto test = dataset("test", rho, seed_for(config_, repetition, SeedPurpose::test), static_cast<std::size_t>(max_test_),
+                      out->collect_seconds);
   out->test = learning::prepare(test);
+  if (test_sizes_vary_) out->test_episodes = std::move(test);
   return out;
 }
 

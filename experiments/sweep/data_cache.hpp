@@ -33,7 +33,8 @@ std::uint64_t seed_for(const SweepConfig& c, int repetition, SeedPurpose purpose
 
 struct RepetitionData {
   learning::Dataset train, eval;
-  learning::LearningData test;
+  learning::LearningData test;  // at the largest |D_test| of the sweep
+  learning::Dataset test_episodes;  // kept only when an axis varies |D_test| (sliced per size)
   double collect_seconds = 0.0;
 };
 
@@ -48,7 +49,10 @@ class DataCache {
   const std::string& scenario_hash() const { return hash_; }
   // Thread-safe; the first caller for a key builds it, the others wait for it.
   std::shared_ptr<const RepetitionData> get(double rho, int repetition);
-  std::shared_ptr<const PreparedData> prepared(double rho, int repetition, int K);
+  // D_train(K) and the first `eval_episodes` of D_eval.
+  std::shared_ptr<const PreparedData> prepared(double rho, int repetition, int K, int eval_episodes);
+  // The first `episodes` of D_test (an evaluation axis may vary its size).
+  std::shared_ptr<const learning::LearningData> test(double rho, int repetition, int episodes);
 
  private:
   template <class T>
@@ -66,7 +70,10 @@ class DataCache {
   std::filesystem::path dir_;
   std::mutex mutex_;
   std::map<std::pair<double, int>, std::shared_ptr<Slot<RepetitionData>>> slots_;
-  std::map<std::tuple<double, int, int>, std::shared_ptr<Slot<PreparedData>>> prepared_;
+  std::map<std::tuple<double, int, int, int>, std::shared_ptr<Slot<PreparedData>>> prepared_;
+  std::map<std::tuple<double, int, int>, std::shared_ptr<Slot<learning::LearningData>>> tests_;
+  int max_eval_ = 0, max_test_ = 0;  // over every evaluation setting of the sweep
+  bool test_sizes_vary_ = false;
 };
 
 }  // namespace experiments

@@ -19,25 +19,33 @@ namespace experiments {
 
 namespace {
 
-double axis_value(const GroupKey& g, SweepAxis x) {
-  switch (x) {
-    case SweepAxis::K: return g.K;
-    case SweepAxis::M: return g.M;
-    case SweepAxis::Q: return g.Q;
-    case SweepAxis::rho: return g.rho;
-  }
-  return 0.0;
+// Whether the group's learner varies along axis x: every learner along rho and K, learners with
+// slots along M, with nodes along Q, and along an extra axis the learners that read it.
+bool varies_along(const GroupKey& g, const std::string& x) {
+  if (x == "rho" || x == "K") return true;
+  if (x == "M") return is_isem(g.algorithm);
+  if (x == "Q") return has_nodes(g.algorithm);
+  return find_axis(g.axes, x) != nullptr;
 }
 
-std::string axis_label(SweepAxis x) {
-  switch (x) {
-    case SweepAxis::K: return "training episodes K";
-    case SweepAxis::M: return "iSEM threads M";
-    case SweepAxis::Q: return "controller nodes |Q_n|";
-    case SweepAxis::rho: return "expert share rho";
-  }
-  return "";
+double axis_value(const GroupKey& g, const std::string& x) {
+  if (x == "K") return g.K;
+  if (x == "M") return g.M;
+  if (x == "Q") return g.Q;
+  if (x == "rho") return g.rho;
+  const AxisValue* v = find_axis(g.axes, x);
+  return v ? v->value : 0.0;
 }
+
+std::string axis_label(const std::string& x) {
+  if (x == "K") return "training episodes K";
+  if (x == "M") return "iSEM threads M";
+  if (x == "Q") return "controller nodes |Q_n|";
+  if (x == "rho") return "expert share rho";
+  return x;  // an extra axis: the field's name
+}
+
+bool log_axis(const std::string& x) { return x == "K" || x == "M"; }
 
 // Every string of a script is a single-quoted literal: gnuplot runs nothing from it.
 std::string quote(const std::string& s) { return engine::gnuplot_string(s); }
@@ -53,6 +61,11 @@ std::vector<SummaryRow> figure_rows(const std::vector<SummaryRow>& rows, const F
     // The baseline has neither nodes nor slots: it stands in every Q and M.
     if (spec.Q && has_nodes(g.algorithm) && g.Q != *spec.Q) continue;
     if (spec.M && is_isem(g.algorithm) && g.M != *spec.M) continue;
+    // Likewise a learner that does not read an extra axis stands in each of its values.
+    bool match = true;
+    for (const AxisValue& w : spec.where_axes)
+      if (const AxisValue* v = find_axis(g.axes, w.name)) match = match && v->value == w.value;
+    if (!match) continue;
     out.push_back(r);
   }
   return out;
@@ -68,23 +81,27 @@ struct FigureSeries {
   double xmin = 1e300, xmax = -1e300;
 };
 
-FigureSeries collect_series(const std::vector<SummaryRow>& rows, SweepAxis x, const std::string& metric) {
+FigureSeries collect_series(const std::vector<SummaryRow>& rows, const std::string& x, const std::string& metric) {
   // Which dimensions other than x vary: they name the series.
   std::set<double> rhos;
   std::set<int> Ks, Ms, Qs;
+  std::map<std::string, std::set<double>> extra;  // extra axes' values
   for (const auto& r : rows) {
     rhos.insert(r.group.rho);
     Ks.insert(r.group.K);
     if (has_nodes(r.group.algorithm)) Qs.insert(r.group.Q);
     if (is_isem(r.group.algorithm)) Ms.insert(r.group.M);
+    for (const AxisValue& v : r.group.axes) extra[v.name].insert(v.value);
   }
   auto series_name = [&](const GroupKey& g) {
     std::ostringstream s;
     s << learner_label(g.algorithm);
-    if (x != SweepAxis::rho && rhos.size() > 1) s << " rho=" << g.rho;
-    if (x != SweepAxis::K && Ks.size() > 1) s << " K=" << g.K;
-    if (x != SweepAxis::Q && has_nodes(g.algorithm) && Qs.size() > 1) s << " Q=" << g.Q;
-    if (x != SweepAxis::M && is_isem(g.algorithm) && Ms.size() > 1) s << " M=" << g.M;
+    if (x != "rho" && rhos.size() > 1) s << " rho=" << g.rho;
+    if (x != "K" && Ks.size() > 1) s << " K=" << g.K;
+    if (x != "Q" && has_nodes(g.algorithm) && Qs.size() > 1) s << " Q=" << g.Q;
+    if (x != "M" && is_isem(g.algorithm) && Ms.size() > 1) s << " M=" << g.M;
+    for (const AxisValue& v : g.axes)
+      if (x != v.name && extra.at(v.name).size() > 1) s << " " << v.name << "=" << v.value;
     return s.str();
   };
   // Every learner's simulated episodes beside its name (0 for batch learners): the cost of its
@@ -109,11 +126,10 @@ FigureSeries collect_series(const std::vector<SummaryRow>& rows, SweepAxis x, co
     const auto it = r.metrics.find(metric);
     if (it == r.metrics.end()) throw std::invalid_argument("draw_figure: unknown metric " + metric);
     if (it->second.n == 0) continue;  // undefined for every repetition
-    const bool constant = (x == SweepAxis::M && !is_isem(r.group.algorithm)) ||
-                          (x == SweepAxis::Q && !has_nodes(r.group.algorithm));
+    const bool constant = !varies_along(r.group, x);
     const std::string name = with_cost(series_name(r.group));
     if (constant) {
-      out.flat[name + (r.group.algorithm == algorithm_named("poem") ? " (M = 1)" : "")] = it->second.mean;
+      out.flat[name + (x == "M" && r.group.algorithm == algorithm_named("poem") ? " (M = 1)" : "")] = it->second.mean;
       continue;
     }
     out.points[name][axis_value(r.group, x)] = {it->second.mean, it->second.sd};
@@ -137,10 +153,10 @@ std::string y_label(const std::string& metric) {
 
 // The plot clauses: one error-bar line per series (shifted a little along x so that their error
 // bars do not hide each other), the constant learners, and the reference policies.
-std::vector<std::string> plot_clauses(const FigureSeries& series, SweepAxis x, const std::string& metric,
+std::vector<std::string> plot_clauses(const FigureSeries& series, const std::string& x, const std::string& metric,
                                       const std::string& stem, const std::vector<ReferenceRow>& references) {
   std::vector<std::string> plots;
-  const bool log_x = x == SweepAxis::K || x == SweepAxis::M;
+  const bool log_x = log_axis(x);
   const double span = series.xmax > series.xmin ? series.xmax - series.xmin : 1.0;
   const std::size_t count = series.points.size();
   std::size_t i = 0;
@@ -171,7 +187,7 @@ std::vector<std::string> plot_clauses(const FigureSeries& series, SweepAxis x, c
 
 std::string figure_script(const FigureSpec& spec, const std::string& metric, const std::string& stem,
                           const FigureSeries& series, const std::vector<ReferenceRow>& references) {
-  const SweepAxis x = spec.x;
+  const std::string& x = spec.x;
   std::ostringstream gp;
   gp << std::setprecision(10);
   gp << "# Regenerate with: gnuplot " << engine::gnuplot_comment(stem) << ".gp (run inside this folder)\n";
@@ -187,7 +203,7 @@ std::string figure_script(const FigureSpec& spec, const std::string& metric, con
   for (std::size_t i = 0; i < std::size(colours); ++i)
     gp << "set linetype " << i + 1 << " lc rgb '" << colours[i] << "'\n";
   gp << "set linetype cycle 16\n";
-  const bool log_x = x == SweepAxis::K || x == SweepAxis::M;
+  const bool log_x = log_axis(x);
   if (log_x) gp << "set logscale x 2\n";
   if (series.xmin <= series.xmax) {
     const double xmin = series.xmin, xmax = series.xmax;
@@ -257,9 +273,10 @@ bool draw_curve_figure(const std::map<CellKey, CellRecord>& records, const std::
                        const std::string& dir, const std::string& stem) {
   // (learner, rho, K, Q) -> iteration -> the repetitions' (episodes, value).
   std::map<GroupKey, std::map<std::size_t, std::vector<std::pair<double, double>>>> curves;
-  std::map<std::pair<double, int>, std::vector<double>> baseline;  // (rho, K) -> on-policy values
+  std::map<std::tuple<double, int, AxisValues>, std::vector<double>> baseline;  // (rho, K, axes) -> on-policy values
   for (const auto& [key, r] : records) {
-    if (key.algorithm == algorithm_named("frequency")) baseline[{key.rho, key.K}].push_back(r.metrics.onpolicy_value);
+    if (key.algorithm == algorithm_named("frequency"))
+      baseline[{key.rho, key.K, key.axes}].push_back(r.metrics.onpolicy_value);
     for (std::size_t i = 0; i < r.metrics.curve.size(); ++i)
       curves[group_of(key)][i].push_back(
           {static_cast<double>(r.metrics.curve[i].simulated_episodes), r.metrics.curve[i].value});
@@ -272,7 +289,7 @@ bool draw_curve_figure(const std::map<CellKey, CellRecord>& records, const std::
   std::size_t index = 0;
   for (const auto& [g, iterations] : curves) {
     std::ostringstream name;
-    name << learner_label(g.algorithm) << " rho=" << g.rho << " K=" << g.K << " Q=" << g.Q;
+    name << learner_label(g.algorithm) << " rho=" << g.rho << " K=" << g.K << " Q=" << g.Q << axes_text(g.axes);
     data << "# " << engine::gnuplot_comment(name.str()) << ": simulated episodes, mean and sd of the validation value over repetitions\n";
     for (const auto& [i, points] : iterations) {
       std::vector<double> xs, ys;
@@ -289,7 +306,8 @@ bool draw_curve_figure(const std::map<CellKey, CellRecord>& records, const std::
   }
   for (const auto& [at, values] : baseline) {
     std::ostringstream name;
-    name << "frequency baseline rho=" << at.first << " K=" << at.second << " (on-policy)";
+    name << "frequency baseline rho=" << std::get<0>(at) << " K=" << std::get<1>(at) << axes_text(std::get<2>(at))
+         << " (on-policy)";
     plots.push_back(std::to_string(summarize(values).mean) + " with lines dt 2 lw 2 title " + quote(name.str()));
   }
   for (const auto& ref : references)

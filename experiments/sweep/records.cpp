@@ -3,6 +3,7 @@
 #include "engine/atomic_file.hpp"
 #include "engine/json_input.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -54,6 +55,8 @@ nlohmann::json to_json(const CellRecord& r, bool with_timings) {
       {"isem_iterations", m.isem_iterations},
       {"best_eval_per_iteration", finite_or_null(m.best_eval_per_iteration)},
   };
+  // The extra grid axes of the cell (grid_axes.hpp); absent without them.
+  if (!r.key.axes.empty()) j["axes"] = axes_json(r.key.axes);
   if (!m.estimates.empty()) {
     nlohmann::json e = nlohmann::json::object();
     for (const auto& [name, x] : m.estimates)
@@ -96,6 +99,15 @@ CellRecord record_from_json(const nlohmann::json& j, const engine::JsonSource& s
   r.key.M = count("M");
   r.key.Q = count("Q");
   r.key.repetition = count("repetition");
+  if (o.has("axes")) {
+    const engine::JsonObject axes = o.object("axes");
+    for (const std::string& name : axes.keys()) {
+      if (axis_section(name).empty()) axes.fail(name, "expected an axis name SECTION.FIELD");
+      r.key.axes.push_back({name, axes.number(name)});
+    }
+    std::sort(r.key.axes.begin(), r.key.axes.end());
+    axes.finish();
+  }
   auto& m = r.metrics;
   m.test_value = o.number("test_value");
   m.test_ess = o.number("test_ess");

@@ -18,10 +18,15 @@ struct GroupKey {
   Algorithm algorithm;
   double rho = 0.0;
   int K = 0, M = 1, Q = 1;
+  AxisValues axes;  // the extra grid axes that apply to the algorithm (grid_axes.hpp)
   friend bool operator==(const GroupKey&, const GroupKey&) = default;
 };
 bool operator<(const GroupKey& a, const GroupKey& b);
 GroupKey group_of(const CellKey& k);
+// The names of the extra axes of any of `groups`, sorted (the summary's extra columns).
+std::vector<std::string> axis_names(const std::vector<GroupKey>& groups);
+// ",v1,,v3" for `names`: the group's value of each, empty where it has none (CSV columns).
+std::string axis_columns(const GroupKey& g, const std::vector<std::string>& names);
 
 struct SummaryRow {
   GroupKey group;

@@ -38,7 +38,7 @@ std::string script_of(const std::string& title, const std::string& name) {
   experiments::FigureSpec spec;
   spec.name = name;
   spec.title = title;
-  spec.x = experiments::SweepAxis::K;
+  spec.x = "K";
   static const std::vector<experiments::ReferenceRow> references{
       {"expert", 1.0, {2.0, 0.1, 0.1, 3}, {1, 0, 0, 3}, {0, 0, 0, 3}},
       {"behaviour", 0.85, {1.0, 0.1, 0.1, 3}, {1, 0, 0, 3}, {0, 0, 0, 3}}};
