@@ -51,6 +51,10 @@ class DataCache {
   std::shared_ptr<const RepetitionData> get(double rho, int repetition);
   // D_train(K) and the first `eval_episodes` of D_eval.
   std::shared_ptr<const PreparedData> prepared(double rho, int repetition, int K, int eval_episodes);
+  // ... with the config's |D_eval| for K (no evaluation axis).
+  std::shared_ptr<const PreparedData> prepared(double rho, int repetition, int K) {
+    return prepared(rho, repetition, K, config_.eval_episodes(K));
+  }
   // The first `episodes` of D_test (an evaluation axis may vary its size).
   std::shared_ptr<const learning::LearningData> test(double rho, int repetition, int episodes);
 

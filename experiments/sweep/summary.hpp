@@ -18,7 +18,7 @@ struct GroupKey {
   Algorithm algorithm;
   double rho = 0.0;
   int K = 0, M = 1, Q = 1;
-  AxisValues axes;  // the extra grid axes that apply to the algorithm (grid_axes.hpp)
+  AxisValues axes = {};  // the extra grid axes that apply to the algorithm (grid_axes.hpp)
   friend bool operator==(const GroupKey&, const GroupKey&) = default;
 };
 bool operator<(const GroupKey& a, const GroupKey& b);

@@ -111,7 +111,7 @@ struct CellKey {
   int M = learning::poem_slots;  // learning::poem_slots for PoEM
   int Q = 1;
   int repetition = 0;
-  AxisValues axes;  // the extra axes that apply to the algorithm (axes_for), sorted by name
+  AxisValues axes = {};  // the extra axes that apply to the algorithm (axes_for), sorted by name
   friend bool operator==(const CellKey&, const CellKey&) = default;
 };
 bool operator<(const CellKey& a, const CellKey& b);
