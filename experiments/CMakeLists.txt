@@ -25,6 +25,10 @@ add_library(macdec_experiments
   sweep/cell_runner.cpp
   sweep/on_policy_memo.cpp
   sweep/sweep_runner.cpp
+  sweep/references.cpp
+  sweep/report_writers.cpp
+  sweep/shared_runs.cpp
+  sweep/seeds.cpp
   sweep/output_folder.cpp
   render/trace_reader.cpp
   render/svg_render.cpp

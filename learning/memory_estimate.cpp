@@ -1,5 +1,7 @@
 #include "learning/memory_estimate.hpp"
 
+#include "learning/controller.hpp"
+
 #include <cstdio>
 #include <stdexcept>
 
@@ -7,14 +9,35 @@
 
 namespace learning {
 
+namespace {
+
+// The coefficients of one agent's controller: mu (Q), lambda0 (Q x M), delta (O Q x Q) and
+// lambda (O Q x M). The one place that says it.
+template <class T>
+T controller_doubles(T Q, T O, T M) {
+  return Q + Q * M + O * Q * (Q + M);
+}
+
+}  // namespace
+
 double controller_bytes(const std::vector<AgentSpec>& agents, int nodes) {
-  const double Q = nodes;
   double doubles = 0.0;
-  for (const auto& a : agents) {
-    const double O = a.observations, M = a.actions;
-    doubles += Q + Q * M + O * Q * (Q + M);
-  }
-  return 8.0 * doubles;
+  for (const auto& a : agents) doubles += controller_doubles<double>(nodes, a.observations, a.actions);
+  return sizeof(double) * doubles;
+}
+
+std::size_t controller_bytes(std::span<const ControllerShape> shapes) {
+  std::size_t doubles = 0;
+  for (const auto& s : shapes)
+    doubles += controller_doubles<std::size_t>(static_cast<std::size_t>(s.nodes), static_cast<std::size_t>(s.observations),
+                                               static_cast<std::size_t>(s.actions));
+  return doubles * sizeof(double);
+}
+
+std::size_t controller_bytes(const JointController& controller) {
+  std::vector<ControllerShape> shapes;
+  for (const auto& c : controller.agents) shapes.push_back(c.shape);
+  return controller_bytes(shapes);
 }
 
 double learning_bytes(const std::vector<AgentSpec>& agents, int nodes, int slots, int chunks) {

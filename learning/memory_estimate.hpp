@@ -3,6 +3,7 @@
 // allocated (a --Q of 1000 on a large observation space, a dataset header claiming 1e8
 // observations) are refused with the estimate before any work, not with std::bad_alloc.
 #include <cstddef>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -10,8 +11,15 @@
 
 namespace learning {
 
-// Bytes of one joint controller with `nodes` nodes per agent (mu, lambda0, delta, lambda).
+struct ControllerShape;   // learning/controller.hpp
+struct JointController;
+
+// Bytes of one joint controller's coefficients (mu, lambda0, delta, lambda): from the agents of
+// a dataset with `nodes` nodes each (in double: a header may announce sizes that overflow), from
+// the controllers' shapes, or of a controller.
 double controller_bytes(const std::vector<AgentSpec>& agents, int nodes);
+std::size_t controller_bytes(std::span<const ControllerShape> shapes);
+std::size_t controller_bytes(const JointController& controller);
 
 // Bytes that PoEM/iSEM need with `slots` concurrent slots and `chunks` E-step chunks: per slot
 // three controllers (current, previous, best) and chunks + 1 count tables of the controller's

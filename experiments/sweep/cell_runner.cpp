@@ -19,6 +19,7 @@
 #include "learning/frequency_baseline.hpp"
 #include "learning/isem.hpp"
 #include "learning/learner.hpp"
+#include "learning/memory_estimate.hpp"
 #include "learning/off_policy.hpp"
 #include "learning/reward_weights.hpp"
 #include "learning/valid_sets.hpp"
@@ -59,7 +60,7 @@ learning::JointController learn(const SweepConfig& config, const CellKey& key, c
     run.simulator = &*simulator;
   }
   // The run holds one controller (its per-iteration objectives are negligible beside it).
-  const std::size_t run_bytes = controller_bytes(data.train.shapes(std::vector<int>{key.Q}));
+  const std::size_t run_bytes = learning::controller_bytes(data.train.shapes(std::vector<int>{key.Q}));
   // The first run depends on what PoEM reads: the cell's axes that apply to PoEM.
   const AxisValues first_run_axes = axes_for(algorithm_named("poem"), key.axes);
   run.share_run = [&shared, &key, &first_run_axes, run_bytes](int slot, int iteration,
@@ -81,18 +82,6 @@ learning::JointController learn(const SweepConfig& config, const CellKey& key, c
 }
 
 }  // namespace
-
-FirstRunKey::FirstRunKey(double rho_, int repetition_, int K_, int Q_, AxisValues axes_)
-    : rho(rho_), repetition(repetition_), K(K_), Q(Q_), axes(std::move(axes_)) {
-  std::uint64_t bits;
-  std::memcpy(&bits, &rho, sizeof bits);
-  digest = bits;
-  for (const int v : {repetition, K, Q}) digest = digest * 0x100000001b3ULL ^ static_cast<std::uint64_t>(v);
-  for (const AxisValue& a : axes) {
-    std::memcpy(&bits, &a.value, sizeof bits);
-    digest = digest * 0x100000001b3ULL ^ bits;
-  }
-}
 
 std::optional<CellKey> same_record_as(const SweepConfig& config, const CellKey& key) {
   const Algorithm isem_eq1 = algorithm_named("isem"), poem_algorithm = algorithm_named("poem");

@@ -11,11 +11,6 @@ namespace experiments {
 
 namespace fs = std::filesystem;
 
-std::uint64_t seed_for(const SweepConfig& c, int repetition, SeedPurpose purpose) {
-  const std::uint64_t path[] = {static_cast<std::uint64_t>(repetition), static_cast<std::uint64_t>(purpose)};
-  return engine::derive_seed(c.seed, path);
-}
-
 DataCache::DataCache(const SweepConfig& config, const models::Scenario& scenario, std::string hash,
                      engine::ThreadPool& pool)
     : config_(config), scenario_(scenario), hash_(std::move(hash)), pool_(pool),

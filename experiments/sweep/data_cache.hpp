@@ -1,5 +1,5 @@
 #pragma once
-// The datasets of a sweep and the seeds of every purpose. A (rho, repetition) has one D_train
+// The datasets of a sweep (their seeds: seeds.hpp). A (rho, repetition) has one D_train
 // and one D_eval, collected at the largest size any cell needs and sliced (episode k is the
 // same whatever the size), and one D_test. They are cached on disk by their parameters (a
 // resumed sweep reuses them) and in memory, with their prepared forms: every cell of the same
@@ -14,22 +14,13 @@
 #include <tuple>
 
 #include "engine/thread_pool.hpp"
+#include "experiments/sweep/seeds.hpp"
 #include "experiments/sweep/sweep_config.hpp"
 #include "learning/dataset.hpp"
 #include "learning/learning_data.hpp"
 #include "models/scenario.hpp"
 
 namespace experiments {
-
-// Streams of a repetition, by purpose; the same for every cell of the repetition, so PoEM and
-// iSEM (and every K, M, Q) of a repetition see the same data and the same first sample.
-// `rollouts` (iSEM's selection by simulated returns) and `simulation` (mcem's collection and
-// validation episodes) are disjoint from every other use.
-enum class SeedPurpose : std::uint64_t {
-  train = 1, eval = 2, test = 3, onpolicy = 4, learning = 5, reference = 6, rollouts = 7,
-  simulation = 8  // a simulating learner's own episodes (mcem)
-};
-std::uint64_t seed_for(const SweepConfig& c, int repetition, SeedPurpose purpose);
 
 struct RepetitionData {
   learning::Dataset train, eval;

@@ -16,6 +16,7 @@
 #include <functional>
 #include <span>
 
+#include "experiments/controller_fingerprint.hpp"  // controller_digest: the bucket of a controller
 #include "experiments/on_policy.hpp"
 #include "experiments/sweep/result_memo.hpp"
 #include "learning/controller.hpp"
@@ -51,12 +52,6 @@ class OnPolicyMemo {
   ResultMemo<OnPolicyKey, OnPolicyResult> memo_;
 };
 
-// A digest of everything a controller's behaviour depends on (shapes and every coefficient's
-// bits), for bucketing; equal controllers have equal digests.
-std::uint64_t controller_digest(const learning::JointController& controller);
-// The bytes a controller's coefficients take.
-std::size_t controller_bytes(std::span<const learning::ControllerShape> shapes);
-std::size_t controller_bytes(const learning::JointController& controller);
 // Exactly the same controllers (shapes, coefficients bit for bit, labels).
 bool same_controller(const learning::JointController& a, const learning::JointController& b);
 

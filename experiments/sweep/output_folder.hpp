@@ -19,7 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "experiments/sweep/records.hpp"
-#include "experiments/sweep/summary.hpp"
+#include "experiments/sweep/references.hpp"
 #include "experiments/sweep/sweep_config.hpp"
 #include "models/scenario.hpp"
 
@@ -71,18 +71,9 @@ void check_records_file(const std::string& file, const std::vector<CellKey>& cel
 // memory on the scenario's observation and macro-action counts (engine::InputError naming grid.Q).
 void check_sweep_memory(const SweepConfig& config, const models::Scenario& scenario);
 
-// The folder's own references.json, which must hold exactly the rows of `config` (the expert
-// and one behaviour row per grid.rho): a damaged file (e.g. []) is an InputError, never a
-// figure without its reference lines.
-std::vector<ReferenceRow> read_references_file(const std::string& file, const SweepConfig& config);
-
 // Refuses (engine::OutputError) a folder holding a symbolic link, FIFO, socket or device among
 // its files or those of cache/, or a file the sweep reads (engine::protect_input): the sweep replaces
 // its files in place and never writes through a link or over an input.
 void check_folder_files(const std::filesystem::path& dir);
-
-// Reads references.json strictly; throws engine::InputError naming the file, the line of the
-// entry and the missing or bad key.
-std::vector<ReferenceRow> read_references_file(const std::string& file);
 
 }  // namespace experiments

@@ -86,14 +86,6 @@ std::string summary_csv(const std::vector<SummaryRow>& rows, const std::vector<R
   return out.str();
 }
 
-nlohmann::json to_json(const ReferenceRow& row) {
-  return {{"policy", row.policy},
-          {"rho", row.rho},
-          {"onpolicy_value", to_json(row.onpolicy_value)},
-          {"victims_saved", to_json(row.victims_saved)},
-          {"victims_lost", to_json(row.victims_lost)}};
-}
-
 nlohmann::json summary_json(const std::vector<SummaryRow>& rows, const std::vector<ReferenceRow>& references) {
   nlohmann::json cells = nlohmann::json::array();
   for (const auto& r : rows) {

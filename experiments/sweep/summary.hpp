@@ -1,6 +1,6 @@
 #pragma once
 // Summary tables of a sweep (mean, standard deviation, standard error, n per cell, algorithm
-// and metric) and the reference rows of the expert and behaviour policies. The claims are in
+// and metric), with the reference rows (references.hpp) below them. The claims are in
 // claims.hpp.
 #include <map>
 #include <string>
@@ -10,6 +10,7 @@
 
 #include "experiments/statistics.hpp"
 #include "experiments/sweep/records.hpp"
+#include "experiments/sweep/references.hpp"
 
 namespace experiments {
 
@@ -33,18 +34,6 @@ struct SummaryRow {
   std::map<std::string, Statistic> metrics;  // by summary_metrics() name
 };
 
-// On-policy values of the hand-coded expert and of the behaviour policy at each rho, and the
-// behaviour policy's own value on D_test (its mean discounted return).
-struct ReferenceRow {
-  std::string policy;  // "expert" or "behaviour"
-  double rho = 1.0;    // the behaviour policy's rho (1 for the expert)
-  Statistic onpolicy_value;
-  Statistic victims_saved;
-  Statistic victims_lost;
-};
-
-// A reference row as written in references.json and summary.json.
-nlohmann::json to_json(const ReferenceRow& row);
 
 std::vector<SummaryRow> summarize_records(const std::map<CellKey, CellRecord>& records);
 

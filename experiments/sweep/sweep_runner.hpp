@@ -1,9 +1,9 @@
 #pragma once
-// Runs a sweep: for every (cell, repetition) not yet recorded, generates or reuses its
-// datasets, learns with PoEM or iSEM, evaluates off-policy on D_test and on-policy in the
-// simulator, and appends its record; when every record is in, writes the summary tables, the
-// claims and the figures. Cells and iSEM slots share one thread pool; the records do not
-// depend on its size (apart from timings).
+// The run loop of a sweep: for every (cell, repetition) not yet recorded (or taken from
+// --reuse-from folders), runs the cell (cell_runner.hpp: data, learning, evaluation) and appends
+// its record; when every record is in, hands them to the report writers (report_writers.hpp).
+// Single process, shards (--shard, --merge); MPI ranks are in sweep_mpi.hpp. Cells and iSEM
+// slots share one thread pool; the records do not depend on its size (apart from timings).
 #include <cstddef>
 #include <memory>
 #include <optional>
@@ -13,6 +13,8 @@
 
 #include "engine/thread_pool.hpp"
 #include "experiments/sweep/records.hpp"
+#include "experiments/sweep/report_writers.hpp"
+#include "experiments/sweep/shared_runs.hpp"
 #include "experiments/sweep/summary.hpp"
 #include "experiments/sweep/sweep_config.hpp"
 #include "models/scenario.hpp"
@@ -25,12 +27,6 @@ struct Shard {
   int index = 0;
   int count = 1;
 };
-
-// What is kept of each kind of shared result by default (SharedRuns): the cells that can share
-// one are enumerated next to each other, so a few dozen entries suffice; the byte bound keeps
-// large controllers (an entry holds one: 3.5 MB for the SAR team at |Q_n| = 10) in check.
-inline constexpr std::size_t kSharedRunEntries = 64;
-inline constexpr std::size_t kSharedRunBytes = std::size_t{256} << 20;
 
 struct SweepOptions {
   unsigned threads = 1;
@@ -111,8 +107,5 @@ class SweepContext {
   std::unique_ptr<SharedRuns> shared_;
   std::vector<ReferenceRow> reusable_references_;  // from --reuse-from folders
 };
-
-// The files a complete sweep writes in its output folder.
-std::vector<std::string> sweep_output_files(const SweepConfig& config);
 
 }  // namespace experiments

@@ -9,6 +9,7 @@
 
 #include "engine/thread_pool.hpp"
 #include "experiments/sweep/on_policy_memo.hpp"
+#include "learning/memory_estimate.hpp"
 #include "experiments/sweep/sweep_config.hpp"
 #include "experiments/sweep/sweep_runner.hpp"
 #include "sweep_fixtures.hpp"
@@ -103,7 +104,7 @@ TEST_CASE("the memo keeps at most its bytes, though always the newest entry", "[
   const learning::JointController a = two_agents();
   // Agent 0: |Q| 2, 3 observations, 4 actions; agent 1: |Q| 1, 2 observations, 2 actions.
   const std::size_t bytes = sizeof(double) * ((2 + 2 * 4 + 3 * 2 * 2 + 3 * 2 * 4) + (1 + 1 * 2 + 2 * 1 * 1 + 2 * 1 * 2));
-  CHECK(controller_bytes(a) == bytes);
+  CHECK(learning::controller_bytes(a) == bytes);
   learning::JointController b = a;
   b.agents[0].mu(0) = 0.25;
   b.agents[0].mu(1) = 0.75;
