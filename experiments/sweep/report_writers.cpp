@@ -32,6 +32,16 @@ std::string report_markdown(const SweepConfig& config, const std::vector<Referen
       << ", restricted to the initiation sets: " << (config.restrict_to_initiation_sets ? "yes" : "no")
       << ". iSEM selecting by rollouts uses the simulator, which the paper's batch setting does not have: it is the "
          "upper bound of what iSEM's selection can do when it can see.\n\n";
+  if (!config.grid.axes.empty()) {
+    out << "Grid axes beyond rho, K, M and Q (each applies to the learners that read its section; an evaluation "
+           "axis to all):";
+    for (const GridAxis& axis : config.grid.axes) {
+      out << " " << axis.name << " (";
+      for (std::size_t i = 0; i < axis.values.size(); ++i) out << (i ? ", " : "") << axis.values[i];
+      out << ")";
+    }
+    out << ".\n\n";
+  }
   for (const auto& spec : config.figures)
     out << "![" << spec.title << "](fig_test_value_" << spec.name << ".png)\n![" << spec.title
         << " (on-policy)](fig_onpolicy_value_" << spec.name << ".png)\n\n";
