@@ -1,5 +1,5 @@
 #pragma once
-// The datasets of a sweep and the seeds of every purpose. A (rho, repetition) has one D_train
+// The datasets of a sweep (their seeds: seeds.hpp). A (rho, repetition) has one D_train
 // and one D_eval, collected at the largest size any cell needs and sliced (episode k is the
 // same whatever the size), and one D_test. They are cached on disk by their parameters (a
 // resumed sweep reuses them) and in memory, with their prepared forms: every cell of the same
@@ -14,6 +14,7 @@
 #include <tuple>
 
 #include "engine/thread_pool.hpp"
+#include "experiments/sweep/seeds.hpp"
 #include "experiments/sweep/sweep_config.hpp"
 #include "learning/dataset.hpp"
 #include "learning/learning_data.hpp"
@@ -21,19 +22,10 @@
 
 namespace experiments {
 
-// Streams of a repetition, by purpose; the same for every cell of the repetition, so PoEM and
-// iSEM (and every K, M, Q) of a repetition see the same data and the same first sample.
-// `rollouts` (iSEM's selection by simulated returns) and `simulation` (mcem's collection and
-// validation episodes) are disjoint from every other use.
-enum class SeedPurpose : std::uint64_t {
-  train = 1, eval = 2, test = 3, onpolicy = 4, learning = 5, reference = 6, rollouts = 7,
-  simulation = 8  // a simulating learner's own episodes (mcem)
-};
-std::uint64_t seed_for(const SweepConfig& c, int repetition, SeedPurpose purpose);
-
 struct RepetitionData {
   learning::Dataset train, eval;
-  learning::LearningData test;
+  learning::LearningData test;  // at the largest |D_test| of the sweep
+  learning::Dataset test_episodes;  // kept only when an axis varies |D_test| (sliced per size)
   double collect_seconds = 0.0;
 };
 
@@ -48,7 +40,14 @@ class DataCache {
   const std::string& scenario_hash() const { return hash_; }
   // Thread-safe; the first caller for a key builds it, the others wait for it.
   std::shared_ptr<const RepetitionData> get(double rho, int repetition);
-  std::shared_ptr<const PreparedData> prepared(double rho, int repetition, int K);
+  // D_train(K) and the first `eval_episodes` of D_eval.
+  std::shared_ptr<const PreparedData> prepared(double rho, int repetition, int K, int eval_episodes);
+  // ... with the config's |D_eval| for K (no evaluation axis).
+  std::shared_ptr<const PreparedData> prepared(double rho, int repetition, int K) {
+    return prepared(rho, repetition, K, config_.eval_episodes(K));
+  }
+  // The first `episodes` of D_test (an evaluation axis may vary its size).
+  std::shared_ptr<const learning::LearningData> test(double rho, int repetition, int episodes);
 
  private:
   template <class T>
@@ -66,7 +65,10 @@ class DataCache {
   std::filesystem::path dir_;
   std::mutex mutex_;
   std::map<std::pair<double, int>, std::shared_ptr<Slot<RepetitionData>>> slots_;
-  std::map<std::tuple<double, int, int>, std::shared_ptr<Slot<PreparedData>>> prepared_;
+  std::map<std::tuple<double, int, int, int>, std::shared_ptr<Slot<PreparedData>>> prepared_;
+  std::map<std::tuple<double, int, int>, std::shared_ptr<Slot<learning::LearningData>>> tests_;
+  int max_eval_ = 0, max_test_ = 0;  // over every evaluation setting of the sweep
+  bool test_sizes_vary_ = false;
 };
 
 }  // namespace experiments

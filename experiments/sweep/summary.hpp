@@ -1,6 +1,6 @@
 #pragma once
 // Summary tables of a sweep (mean, standard deviation, standard error, n per cell, algorithm
-// and metric) and the reference rows of the expert and behaviour policies. The claims are in
+// and metric), with the reference rows (references.hpp) below them. The claims are in
 // claims.hpp.
 #include <map>
 #include <string>
@@ -10,6 +10,7 @@
 
 #include "experiments/statistics.hpp"
 #include "experiments/sweep/records.hpp"
+#include "experiments/sweep/references.hpp"
 
 namespace experiments {
 
@@ -18,28 +19,21 @@ struct GroupKey {
   Algorithm algorithm;
   double rho = 0.0;
   int K = 0, M = 1, Q = 1;
+  AxisValues axes = {};  // the extra grid axes that apply to the algorithm (grid_axes.hpp)
   friend bool operator==(const GroupKey&, const GroupKey&) = default;
 };
 bool operator<(const GroupKey& a, const GroupKey& b);
 GroupKey group_of(const CellKey& k);
+// The names of the extra axes of any of `groups`, sorted (the summary's extra columns).
+std::vector<std::string> axis_names(const std::vector<GroupKey>& groups);
+// ",v1,,v3" for `names`: the group's value of each, empty where it has none (CSV columns).
+std::string axis_columns(const GroupKey& g, const std::vector<std::string>& names);
 
 struct SummaryRow {
   GroupKey group;
   std::map<std::string, Statistic> metrics;  // by summary_metrics() name
 };
 
-// On-policy values of the hand-coded expert and of the behaviour policy at each rho, and the
-// behaviour policy's own value on D_test (its mean discounted return).
-struct ReferenceRow {
-  std::string policy;  // "expert" or "behaviour"
-  double rho = 1.0;    // the behaviour policy's rho (1 for the expert)
-  Statistic onpolicy_value;
-  Statistic victims_saved;
-  Statistic victims_lost;
-};
-
-// A reference row as written in references.json and summary.json.
-nlohmann::json to_json(const ReferenceRow& row);
 
 std::vector<SummaryRow> summarize_records(const std::map<CellKey, CellRecord>& records);
 
