@@ -39,7 +39,7 @@ target_link_libraries(macdec_models
 file(GLOB robot_type_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/robots/*.cpp)
 target_sources(macdec_models PRIVATE ${robot_type_sources})
 # Macro-action kinds: the same, one source file each in macro_actions/, registered with a
-# static MacroActionRegistrar.
+# static MacroActionRegistrar (and steps.cpp, the steps they share).
 file(GLOB macro_action_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/macro_actions/*.cpp)
 target_sources(macdec_models PRIVATE ${macro_action_sources})
 get_target_property(models_type macdec_models TYPE)

@@ -78,21 +78,7 @@ class MacroActionContext {
   // Ends the macro-action (a macro_action_end record); the robot decides again now.
   virtual void end(EndReason reason) = 0;
 
-  // ---- steps kinds share, built on the calls above (models/macro_action.cpp)
-  // The nearest victim (ties: lower index) that needs help and no other robot holds, at `site`
-  // (-1: anywhere); -1 if there is none.
-  int nearest_free_victim(int site = -1);
-  // Goes for `victim`: state().victim = victim and state().stage = `going`; picks it up at once
-  // (begin_pickup(picking)) when within the type's pick-up distance, else moves to within it
-  // (on_goal() on arrival).
-  void go_for_victim(int victim, int going, int picking);
-  // Stops and starts picking state().victim up: state().stage = `picking`, the victim claimed
-  // (state().claimed_victim; the others' on_victim_claimed), a pickup_start record, and
-  // on_timer(picking) after the type's pickup_duration.
-  void begin_pickup(int picking);
-  // Stops and starts the drop-off at the muster: a dropoff_start record and on_timer(tag)
-  // after the type's dropoff_duration.
-  void begin_dropoff(int tag);
+  // The steps kinds share, built on these calls, are in models/macro_actions/steps.hpp.
 
  protected:
   ~MacroActionContext() = default;

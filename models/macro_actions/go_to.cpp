@@ -2,6 +2,7 @@
 // GoToMuster that arrives holding victims first drops them off (stationary for the type's
 // drop-off duration), and ends early when its carried victim dies on the way.
 #include "models/macro_action_registry.hpp"
+#include "models/macro_actions/steps.hpp"
 #include "models/robot_type.hpp"
 
 namespace models {
@@ -47,7 +48,7 @@ class GoToMuster final : public MacroActionKind {
       c.end(EndReason::arrived);
       return;
     }
-    c.begin_dropoff(0);
+    begin_dropoff(c, 0);
   }
 };
 

@@ -4,15 +4,15 @@
 // another; with none left it ends (no_victim). Finding none at the start, it idles for one
 // primitive step first.
 #include "models/macro_action_registry.hpp"
+#include "models/macro_actions/steps.hpp"
 #include "models/robot_type.hpp"
-#include "models/scenario.hpp"
-#include "models/victims.hpp"
 
 namespace models {
 
 namespace {
 
 enum Stage : int { going = 0, picking = 1, idling = 2 };
+constexpr PickUpStages stages{going, picking, idling};
 
 class PickUp final : public MacroActionKind {
  public:
@@ -25,24 +25,15 @@ class PickUp final : public MacroActionKind {
   }
   void start(MacroActionContext& c) const override {
     c.state().site = c.observation().location;
-    const int v = c.nearest_free_victim(c.state().site);
-    if (v < 0) {
-      // Nothing to pick up: one primitive step of doing nothing, then the MA ends.
-      c.state().stage = idling;
-      c.stop();
-      c.wait(c.scenario().primitive_step, idling);
-      return;
-    }
-    c.go_for_victim(v, going, picking);
+    start_pickup(c, c.state().site, stages);  // nothing to pick up: idles, then ends (no_victim)
   }
-  void on_goal(MacroActionContext& c) const override { c.begin_pickup(picking); }
+  void on_goal(MacroActionContext& c) const override { begin_pickup(c, picking); }
   void on_timer(MacroActionContext& c, int tag) const override {
     if (tag == idling) {
       c.end(EndReason::no_victim);
       return;
     }
-    const int v = c.state().victim;
-    c.pick_up(v);
+    const int v = complete_pickup(c);
     c.end(EndReason::picked_up);
     c.victim_gone(v);
   }
@@ -57,11 +48,11 @@ class PickUp final : public MacroActionKind {
   static void retarget(MacroActionContext& c) {
     c.cancel_wait();
     c.state().claimed_victim = -1;  // not picking up while it chooses
-    const int next = c.nearest_free_victim(c.state().site);
+    const int next = nearest_free_victim(c, c.state().site);
     if (next < 0) {
       c.end(EndReason::no_victim);
     } else {
-      c.go_for_victim(next, going, picking);
+      go_for_victim(c, next, going, picking);
     }
   }
 };

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "models/macro_action_registry.hpp"
+#include "models/macro_actions/steps.hpp"
 #include "models/robot_registry.hpp"
 #include "models/scenario.hpp"
 #include "models/victims.hpp"
@@ -83,7 +84,7 @@ class Fetch final : public MacroActionKind {
     return type.traits().carry_capacity > 0 && o.self_state == 0 && o.location == 0;
   }
   void start(MacroActionContext& c) const override {
-    const int v = c.nearest_free_victim();
+    const int v = nearest_free_victim(c);
     if (v < 0) {
       // Nobody to fetch: idle one primitive step, then end (a decision loop at one instant
       // otherwise).
@@ -92,11 +93,11 @@ class Fetch final : public MacroActionKind {
       c.wait(c.scenario().primitive_step, idling);
       return;
     }
-    c.go_for_victim(v, going, picking);
+    go_for_victim(c, v, going, picking);
   }
   void on_goal(MacroActionContext& c) const override {
-    if (c.state().stage == going) c.begin_pickup(picking);
-    else if (c.state().stage == returning) begin_dropoff(c);
+    if (c.state().stage == going) begin_pickup(c, picking);
+    else if (c.state().stage == returning) drop_off(c);
   }
   void on_timer(MacroActionContext& c, int tag) const override {
     switch (tag) {
@@ -108,7 +109,7 @@ class Fetch final : public MacroActionKind {
         c.state().stage = returning;
         c.victim_gone(v);  // others going for it look elsewhere
         c.move_to_site(0);
-        if (c.inside(0)) begin_dropoff(c);
+        if (c.inside(0)) drop_off(c);
         break;
       }
       case dropping:
@@ -131,9 +132,9 @@ class Fetch final : public MacroActionKind {
   }
 
  private:
-  static void begin_dropoff(MacroActionContext& c) {
+  static void drop_off(MacroActionContext& c) {
     c.state().stage = dropping;
-    c.begin_dropoff(dropping);
+    begin_dropoff(c, dropping);
   }
 };
 
