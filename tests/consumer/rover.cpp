@@ -5,8 +5,6 @@
 #include "models/macro_action_registry.hpp"
 #include "models/macro_actions/steps.hpp"
 #include "models/robot_registry.hpp"
-#include "models/scenario.hpp"
-#include "models/victims.hpp"
 
 namespace rover {
 
@@ -83,18 +81,9 @@ class Fetch final : public MacroActionKind {
   bool initiable(const Observation& o, const RobotType& type, int) const override {
     return type.traits().carry_capacity > 0 && o.self_state == 0 && o.location == 0;
   }
-  void start(MacroActionContext& c) const override {
-    const int v = nearest_free_victim(c);
-    if (v < 0) {
-      // Nobody to fetch: idle one primitive step, then end (a decision loop at one instant
-      // otherwise).
-      c.state().stage = idling;
-      c.stop();
-      c.wait(c.scenario().primitive_step, idling);
-      return;
-    }
-    go_for_victim(c, v, going, picking);
-  }
+  // The library's pick-up (models/macro_actions/steps.hpp), from anywhere: nobody to fetch,
+  // it idles one primitive step, then ends (a decision loop at one instant otherwise).
+  void start(MacroActionContext& c) const override { start_pickup(c, -1, {going, picking, idling}); }
   void on_goal(MacroActionContext& c) const override {
     if (c.state().stage == going) begin_pickup(c, picking);
     else if (c.state().stage == returning) drop_off(c);
@@ -103,8 +92,7 @@ class Fetch final : public MacroActionKind {
     switch (tag) {
       case idling: c.end(EndReason::no_victim); break;
       case picking: {
-        const int v = c.state().victim;
-        c.pick_up(v);
+        const int v = complete_pickup(c);
         c.state().claimed_victim = -1;
         c.state().stage = returning;
         c.victim_gone(v);  // others going for it look elsewhere
