@@ -9,6 +9,7 @@ add_library(macdec_models
   victims.cpp
   knowledge.cpp
   robot_type.cpp
+  robot_traits.cpp
   robot_registry.cpp
   macro_action.cpp
   macro_action_registry.cpp

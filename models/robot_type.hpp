@@ -1,6 +1,7 @@
 #pragma once
 // A robot type bundles what the simulator needs to know about one kind of robot: its traits
-// (size, whether it drives on the ground, what it can carry, its control period), its
+// (robot_traits.hpp: size, whether it drives on the ground, what it can carry, its control
+// period), its
 // macro-actions (models/macro_action.hpp, in index order), what it senses at a site, and a factory for the
 // per-episode body (dynamics + low-level controller). Types are immutable once built from the
 // scenario and shared by every episode (and thread); bodies are per simulator instance.
@@ -19,34 +20,12 @@
 #include "models/motion/geometry.hpp"
 #include "models/motion/orca.hpp"
 #include "models/observation.hpp"
+#include "models/robot_traits.hpp"
 
 namespace models {
 
 using motion::Rect;
 using motion::Vec2;
-
-// What the expert policy (models/policies/expert_policy.hpp) does with a carrier that holds
-// at least one victim but fewer than its capacity. The JSON field of a carrier type is
-// "expert_when_partly_loaded": "pick_up_here" (the default) or "deliver". A robot that carries
-// at most one is never partly loaded, so the rule does not change the paper's expert.
-enum class PartialLoadRule : std::uint8_t {
-  pick_up_here,  // PickUp again while at a victim site whose observed state is 1 or 2, else GoToMuster
-  deliver,       // GoToMuster as soon as it holds one
-};
-
-struct RobotTraits {
-  double radius = 0.3;
-  bool ground = true;            // avoids other ground robots and walls, and is blocked by walls
-  bool senses_health = true;     // reports 0/1/2 at a site; false: 1 when live victims are present
-  int carry_capacity = 0;        // victims carried at once; 0: cannot carry. It observes how many
-                                 // it carries (0 .. capacity): observation.hpp
-  PartialLoadRule expert_when_partly_loaded = PartialLoadRule::pick_up_here;
-  double control_period = 0.2;   // s, control ticks at multiples of it
-  double max_speed = 1.0;        // bound on the planar speed (used to skip far guards)
-  double pickup_distance = 0.3;  // carriers: within this of the victim to pick it up
-  double pickup_duration = 1.0;  // carriers: stationary time of a pick-up
-  double dropoff_duration = 1.0; // carriers: stationary time of a drop-off inside the muster
-};
 
 // Ground truth of a site when a robot inside it senses it.
 struct SiteCensus {

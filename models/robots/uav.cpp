@@ -8,14 +8,10 @@ namespace models {
 
 UavParams read_uav_params(const engine::JsonObject& p) {
   UavParams u;
+  u.traits = read_robot_traits(p, /*ground=*/false, TraitKeys::motion_and_sensing);
   RobotTraits& t = u.traits;
-  t.ground = false;
-  t.carry_capacity = 0;
-  t.radius = p.number("radius", engine::Interval::positive(10.0));
-  t.senses_health = p.boolean("senses_health");
-  t.control_period = p.number("control_period", engine::Interval::positive(10.0));
   motion::QuadrotorParams& q = u.quadrotor;
-  q.max_speed = p.number("max_speed", engine::Interval::positive(1e3));
+  q.max_speed = t.max_speed;  // the commanded speed; t.max_speed becomes its bound below
   q.gravity = p.number("gravity", engine::Interval::positive(1e3));
   q.attitude_time_constant = p.number("attitude_time_constant", engine::Interval::positive(10.0));
   q.max_tilt = p.number("max_tilt", engine::Interval{0.0, 1.5, true, false});

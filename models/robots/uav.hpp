@@ -17,7 +17,8 @@ struct UavParams {
 
 // Reads every key of a "uav" robot_types entry but "model" (radius, senses_health,
 // control_period, max_speed, gravity, attitude_time_constant, max_tilt, position_gain,
-// braking_acceleration, velocity_gain, tilt_damping) without calling p.finish().
+// braking_acceleration, velocity_gain, tilt_damping; the traits among them through
+// read_robot_traits, robot_traits.hpp) without calling p.finish().
 UavParams read_uav_params(const engine::JsonObject& p);
 
 class UavType : public RobotType {

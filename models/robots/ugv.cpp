@@ -6,20 +6,8 @@ namespace models {
 
 UgvParams read_ugv_params(const engine::JsonObject& p) {
   UgvParams u;
-  RobotTraits& t = u.traits;
-  t.ground = true;
-  t.radius = p.number("radius", engine::Interval::positive(10.0));
-  t.senses_health = p.boolean("senses_health");
-  t.carry_capacity = p.integer("carry_capacity", 0, 100);
-  t.control_period = p.number("control_period", engine::Interval::positive(10.0));
-  t.max_speed = p.number("max_speed", engine::Interval::positive(1e3));
-  t.pickup_distance = p.number("pickup_distance", engine::Interval::positive(10.0));
-  t.pickup_duration = p.number("pickup_duration", engine::Interval::non_negative(1e3));
-  t.dropoff_duration = p.number("dropoff_duration", engine::Interval::non_negative(1e3));
-  if (p.has("expert_when_partly_loaded"))
-    t.expert_when_partly_loaded = p.choice("expert_when_partly_loaded", {"pick_up_here", "deliver"}) == "deliver"
-                                      ? PartialLoadRule::deliver
-                                      : PartialLoadRule::pick_up_here;
+  u.traits = read_robot_traits(p, /*ground=*/true, TraitKeys::carrier);
+  const RobotTraits& t = u.traits;
   u.speed_noise = p.number("speed_noise", engine::Interval{0.0, 1.0, false, true});
 
   motion::UgvNavigatorParams& n = u.navigator;

@@ -33,8 +33,9 @@ struct UgvParams {
 // Reads every key of a "ugv" robot_types entry but "model" (radius, senses_health,
 // carry_capacity, control_period, max_speed, min_turning_radius, speed_noise,
 // pickup_distance, pickup_duration, dropoff_duration, orca, navigation, planner; optional
-// expert_when_partly_loaded) through the strict reader, without calling p.finish(): a type
-// built on the UGV reads its own keys from the same block, then calls p.finish().
+// expert_when_partly_loaded; the traits among them through read_robot_traits, robot_traits.hpp)
+// through the strict reader, without calling p.finish(): a type built on the UGV reads its own
+// keys from the same block, then calls p.finish().
 UgvParams read_ugv_params(const engine::JsonObject& p);
 
 class UgvType : public RobotType {

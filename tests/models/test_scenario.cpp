@@ -108,6 +108,12 @@ TEST_CASE("bad scenarios are rejected with the file, the field and what was expe
       {"wall over a site", [](json& j) { j["walls"] = json::array({json::array({10.0, 11.0, 8.0, 9.0})}); }, "walls[0]: expected a wall not overlapping site 3"},
       {"integer expected", [](json& j) { j["victims"]["count"] = 2.5; }, "victims.count: expected an integer"},
       {"unreachable site", [](json& j) { j["walls"] = json::array({json::array({15.0, 15.5, 0.0, 10.0})}); }, "sites[1]: expected a site reachable by every robot"},
+      // The traits of both built-in types come from one reader (models/robot_traits.hpp).
+      {"UAV without carrier keys", [](json& j) { j["robot_types"]["uav"]["pickup_duration"] = 1.0; }, "robot_types.uav.pickup_duration: unknown key"},
+      {"UAV speed out of range", [](json& j) { j["robot_types"]["uav"]["max_speed"] = 2000.0; }, "robot_types.uav.max_speed: expected a number in (0, 1000]"},
+      {"UGV pick-up time out of range", [](json& j) { j["robot_types"]["ugv"]["pickup_duration"] = -1.0; }, "robot_types.ugv.pickup_duration: expected a number in [0, 1000]"},
+      {"UGV partial-load rule", [](json& j) { j["robot_types"]["ugv"]["expert_when_partly_loaded"] = "drop"; }, "robot_types.ugv.expert_when_partly_loaded"},
+      {"first bad trait first", [](json& j) { j["robot_types"]["ugv"]["control_period"] = 0.0; j["robot_types"]["ugv"]["radius"] = 0.0; }, "robot_types.ugv.radius"},
       {"not JSON", nullptr, "test.json:1: not valid JSON"},
   };
   for (const Case& c : cases) {
