@@ -2,6 +2,8 @@
 // The discrete events of a SAR episode that are worth recording (control and communication
 // ticks themselves are not), and why a macro-action ended. The simulator fills them when
 // RunOptions::record_events is set or an observer listens; traces are written from them.
+#include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace models {
@@ -30,6 +32,17 @@ enum class EndReason : std::uint8_t {
   episode_end,
   completed,     // a plain completion: the macro-action did what it does (e.g. a wait elapsed)
 };
+
+// The names traces give them (models/trace_format.md, events[i].kind and .reason), by value:
+// the one table the simulator writes (models/trace.cpp) and the renderer reads
+// (experiments/render/trace_reader.cpp).
+inline constexpr std::array<const char*, 11> kEventKindNames{
+    "decision", "macro_action_end", "site_entry", "pickup_start", "pickup", "dropoff_start",
+    "delivery", "critical",         "death",      "communication", "episode_end"};
+inline constexpr std::array<const char*, 8> kEndReasonNames{
+    "arrived", "picked_up", "delivered", "no_victim", "victim_died", "timeout", "episode_end", "completed"};
+static_assert(static_cast<std::size_t>(EventKind::episode_end) + 1 == kEventKindNames.size());
+static_assert(static_cast<std::size_t>(EndReason::completed) + 1 == kEndReasonNames.size());
 
 const char* event_kind_name(EventKind k);
 const char* end_reason_name(EndReason r);

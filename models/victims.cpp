@@ -4,16 +4,6 @@
 
 namespace models {
 
-const char* victim_status_name(VictimStatus s) {
-  switch (s) {
-    case VictimStatus::waiting: return "waiting";
-    case VictimStatus::carried: return "carried";
-    case VictimStatus::delivered: return "delivered";
-    case VictimStatus::dead: return "dead";
-  }
-  return "?";
-}
-
 double Victim::health(double t) const {
   if (status == VictimStatus::delivered) return 1.0;
   if (status == VictimStatus::dead) return 0.0;

@@ -10,12 +10,9 @@
 
 #include "engine/random_stream.hpp"
 #include "models/scenario.hpp"
+#include "models/victim_status.hpp"
 
 namespace models {
-
-enum class VictimStatus : std::uint8_t { waiting, carried, delivered, dead };
-
-const char* victim_status_name(VictimStatus s);
 
 struct Victim {
   Vec2 position = Vec2::Zero();  // where it waits (while carried it moves with its carrier)

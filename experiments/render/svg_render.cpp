@@ -330,9 +330,9 @@ std::string render_frame(const Trace& tr, const Frame& f, const SvgLayout& L) {
   auto victim = [&](std::size_t v, double r) {
     const VictimFrame& vf = f.victims[v];
     const std::string attrs = cat(" class=\"victim\" data-victim=\"", v, "\" data-health-class=\"",
-                                  health_class_name(vf.health_class), "\" data-status=\"", status_name(vf.status),
+                                  health_class_name(vf.health_class), "\" data-status=\"", victim_status_name(vf.status),
                                   "\" data-health=\"", fixed(vf.health, 4), "\"");
-    const std::string title = cat("v", v, ": ", status_name(vf.status), ", health ", fixed(vf.health, 2), " (",
+    const std::string title = cat("v", v, ": ", victim_status_name(vf.status), ", health ", fixed(vf.health, 2), " (",
                                   health_class_name(vf.health_class), "), site ",
                                   tr.sites[static_cast<std::size_t>(tr.victims[v].site)].name);
     const double cx = L.x(vf.x), cy = L.y(vf.y);

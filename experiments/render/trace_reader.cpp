@@ -2,6 +2,7 @@
 
 #include "engine/json_input.hpp"
 
+#include "models/event_record.hpp"
 #include "models/motion/geometry.hpp"
 
 #include <algorithm>
@@ -27,25 +28,14 @@ constexpr double kMaxDouble = std::numeric_limits<double>::max();
 // [x0, x1, y0, y1] with x0 <= x1 and y0 <= y1.
 Box box_of(const engine::Rect4& r) { return {r[0], r[1], r[2], r[3]}; }
 
+// One of the names the simulator writes (models::kVictimStatusNames).
 VictimStatus parse_status(const JsonArray& a, std::size_t i) {
-  const std::string s = a.choice(i, {"waiting", "carried", "delivered", "dead"});
-  if (s == "waiting") return VictimStatus::waiting;
-  if (s == "carried") return VictimStatus::carried;
-  if (s == "delivered") return VictimStatus::delivered;
-  return VictimStatus::dead;
+  constexpr auto& names = models::kVictimStatusNames;
+  static_assert(names.size() == 4, "list every state below");
+  return *models::parse_victim_status(a.choice(i, {names[0], names[1], names[2], names[3]}));
 }
 
 }  // namespace
-
-const char* status_name(VictimStatus s) {
-  switch (s) {
-    case VictimStatus::waiting: return "waiting";
-    case VictimStatus::carried: return "carried";
-    case VictimStatus::delivered: return "delivered";
-    case VictimStatus::dead: return "dead";
-  }
-  return "?";
-}
 
 const char* health_class_name(HealthClass c) {
   switch (c) {
@@ -250,7 +240,7 @@ void read_critical_health(const JsonObject& root, Trace& tr) {
     tr.critical_health = root.number("critical_health", 0, 1e6);
   } else {
     for (const EventInfo& e : tr.events) {
-      if (e.kind != "critical" || e.victim < 0 || e.t <= 0) continue;
+      if (e.kind != models::event_kind_name(models::EventKind::critical) || e.victim < 0 || e.t <= 0) continue;
       const VictimInfo& v = tr.victims[static_cast<std::size_t>(e.victim)];
       tr.critical_health = v.initial_health - v.decay_rate * e.t;
       break;

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/json_input.hpp"
+#include "models/victim_status.hpp"
 
 namespace experiments::render {
 
@@ -55,8 +56,9 @@ struct VictimInfo {
   double initial_health = 1, decay_rate = 0.01, death_time = 100;
 };
 
-enum class VictimStatus { waiting, carried, delivered, dead };
-const char* status_name(VictimStatus s);
+// The models' states and names (models/victim_status.hpp), the ones the simulator writes.
+using models::VictimStatus;
+using models::victim_status_name;
 
 struct RobotState {
   double x = 0, y = 0, heading = 0;

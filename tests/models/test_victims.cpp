@@ -1,5 +1,10 @@
 #include <catch2/catch.hpp>
 
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
 #include "models/policies/expert_policy.hpp"
 #include "models/policies/random_policy.hpp"
 #include "models/simulator.hpp"
@@ -113,4 +118,38 @@ TEST_CASE("deliveries restore health and give +1 at the drop-off", "[models][vic
             std::count_if(out.events.begin(), out.events.end(), [](const EventRecord& e) { return e.kind == EventKind::delivery; }));
   }
   REQUIRE(deliveries > 30);
+}
+
+// The names traces use come from one table (models/victim_status.hpp, models/event_record.hpp),
+// which the renderer reads back: here checked against the format's document.
+TEST_CASE("victim states and event kinds have the names models/trace_format.md gives", "[models][victims]") {
+  std::ifstream in(std::string(MACDEC_SOURCE_DIR) + "/models/trace_format.md");
+  REQUIRE(in);
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // steps[i].victims: `"waiting"` (at its site), `"carried"` ...
+  const std::size_t at = doc.find("- `victims[v]`:");
+  REQUIRE(at != std::string::npos);
+  const std::string line = doc.substr(at, doc.find("`health[v]`", at) - at);
+  std::vector<std::string> documented;
+  for (std::size_t p = line.find("`\""); p != std::string::npos; p = line.find("`\"", p + 1))
+    documented.push_back(line.substr(p + 2, line.find("\"`", p) - p - 2));
+  REQUIRE(documented == std::vector<std::string>(kVictimStatusNames.begin(), kVictimStatusNames.end()));
+  for (std::size_t i = 0; i < kVictimStatusNames.size(); ++i) {
+    const auto s = static_cast<VictimStatus>(i);
+    REQUIRE(parse_victim_status(victim_status_name(s)) == s);
+  }
+  REQUIRE_FALSE(parse_victim_status("saved").has_value());
+
+  // The events table: one row "| `kind` | fields | meaning |" per kind, in EventKind order.
+  std::vector<std::string> kinds;
+  std::istringstream rows(doc.substr(doc.find("| kind | fields | meaning |")));
+  std::string row;
+  std::getline(rows, row);
+  std::getline(rows, row);  // |---|
+  while (std::getline(rows, row) && row.rfind("| `", 0) == 0) kinds.push_back(row.substr(3, row.find('`', 3) - 3));
+  REQUIRE(kinds.size() == kEventKindNames.size());
+  for (std::size_t i = 0; i < kinds.size(); ++i) {
+    CAPTURE(i);
+    REQUIRE(kinds[i] == event_kind_name(static_cast<EventKind>(i)));
+  }
 }
