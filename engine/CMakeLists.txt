@@ -1,16 +1,17 @@
 # engine: domain-free discrete-event simulation core (time, events, random streams,
-# continuous dynamics, episode logs, thread pool). Knows nothing of robots or SAR.
+# continuous dynamics, decision logs, thread pool; io/: the operating-system plumbing of files
+# and processes). Knows nothing of robots or SAR.
 add_library(macdec_engine
   event_queue.cpp
   random_stream.cpp
   continuous_system.cpp
   hybrid_run_loop.cpp
   thread_pool.cpp
-  atomic_file.cpp
-  output_path.cpp
-  temp_files.cpp
-  child_process.cpp
-  text_file.cpp
+  io/atomic_file.cpp
+  io/output_path.cpp
+  io/temp_files.cpp
+  io/child_process.cpp
+  io/text_file.cpp
   input_error.cpp
   json_input.cpp
   gnuplot_text.cpp

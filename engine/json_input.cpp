@@ -6,7 +6,7 @@
 #include <map>
 #include <sstream>
 
-#include "engine/text_file.hpp"
+#include "engine/io/text_file.hpp"
 
 namespace engine {
 

@@ -1,8 +1,8 @@
 #include "learning/controller_io.hpp"
 
-#include "engine/atomic_file.hpp"
+#include "engine/io/atomic_file.hpp"
 #include "engine/json_input.hpp"
-#include "engine/text_file.hpp"
+#include "engine/io/text_file.hpp"
 
 #include <cmath>
 

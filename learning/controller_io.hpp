@@ -19,7 +19,7 @@ std::string controller_to_json(const JointController& controller);
 // a valid controller is an engine::InputError naming the file and the key path.
 JointController controller_from_json(const std::string& text, const std::string& source);
 
-// Validates, writes a temporary "<path>.tmp.<pid>.<n>" (engine/atomic_file.hpp) and renames it
+// Validates, writes a temporary "<path>.tmp.<pid>.<n>" (engine/io/atomic_file.hpp) and renames it
 // to `path` when complete.
 void save_controller(const JointController& controller, const std::filesystem::path& path);
 JointController load_controller(const std::filesystem::path& path);

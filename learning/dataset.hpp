@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "engine/episode.hpp"
+#include "engine/decision_log.hpp"
 #include "engine/json_input.hpp"
 #include "learning/agent_spec.hpp"
 #include "learning/dataset_rule_error.hpp"
@@ -52,7 +52,7 @@ struct Dataset {
 void validate_header(const DatasetHeader& header);
 void validate_episode(const DatasetHeader& header, const engine::EpisodeLog& episode);
 
-// Validates, writes a temporary "<path>.tmp.<pid>.<n>" (engine/atomic_file.hpp), and renames it
+// Validates, writes a temporary "<path>.tmp.<pid>.<n>" (engine/io/atomic_file.hpp), and renames it
 // to `path` when complete. header.episode_count is ignored: the file records episodes.size().
 void save_dataset(const Dataset& dataset, const std::filesystem::path& path);
 

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "engine/episode.hpp"
+#include "engine/decision_log.hpp"
 #include "learning/dataset_rule_error.hpp"
 #include "learning/memory_estimate.hpp"
 

@@ -7,7 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "engine/episode.hpp"
+#include "engine/decision_log.hpp"
 #include "engine/thread_pool.hpp"
 #include "learning/controller.hpp"
 #include "learning/dataset.hpp"

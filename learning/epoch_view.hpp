@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "engine/episode.hpp"
+#include "engine/decision_log.hpp"
 
 namespace learning {
 

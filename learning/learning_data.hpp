@@ -6,7 +6,7 @@
 #include <span>
 #include <vector>
 
-#include "engine/episode.hpp"
+#include "engine/decision_log.hpp"
 #include "learning/controller.hpp"
 #include "learning/dataset.hpp"
 

@@ -11,17 +11,17 @@ add_library(macdec_models
   robot_type.cpp
   robot_traits.cpp
   robot_registry.cpp
-  macro_action.cpp
-  macro_action_registry.cpp
+  macro_action_kind.cpp
+  macro_action_kind_registry.cpp
   policy.cpp
   event_record.cpp
   simulator.cpp
   simulator/reference_clock.cpp
   simulator/guard_tracker.cpp
-  simulator/records.cpp
+  simulator/episode_outputs.cpp
   simulator/ticks.cpp
   simulator/decisions.cpp
-  simulator/macro_actions.cpp
+  simulator/macro_action_state_machine.cpp
   trace.cpp
   policies/random_policy.cpp
   policies/expert_policy.cpp
@@ -39,9 +39,9 @@ target_link_libraries(macdec_models
 # file is dropped for being unreferenced, in this build and for installed consumers alike.
 file(GLOB robot_type_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/robots/*.cpp)
 target_sources(macdec_models PRIVATE ${robot_type_sources})
-# Macro-action kinds: the same, one source file each in macro_actions/, registered with a
+# Macro-action kinds: the same, one source file each in macro_action_kinds/, registered with a
 # static MacroActionRegistrar (and steps.cpp, the steps they share).
-file(GLOB macro_action_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/macro_actions/*.cpp)
+file(GLOB macro_action_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/macro_action_kinds/*.cpp)
 target_sources(macdec_models PRIVATE ${macro_action_sources})
 get_target_property(models_type macdec_models TYPE)
 if(NOT models_type STREQUAL "SHARED_LIBRARY")

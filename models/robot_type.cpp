@@ -2,7 +2,7 @@
 
 #include <stdexcept>
 
-#include "models/macro_action_registry.hpp"
+#include "models/macro_action_kind_registry.hpp"
 
 namespace models {
 

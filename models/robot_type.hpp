@@ -2,7 +2,7 @@
 // A robot type bundles what the simulator needs to know about one kind of robot: its traits
 // (robot_traits.hpp: size, whether it drives on the ground, what it can carry, its control
 // period), its
-// macro-actions (models/macro_action.hpp, in index order), what it senses at a site, and a factory for the
+// macro-actions (models/macro_action_kind.hpp, in index order), what it senses at a site, and a factory for the
 // per-episode body (dynamics + low-level controller). Types are immutable once built from the
 // scenario and shared by every episode (and thread); bodies are per simulator instance.
 //
@@ -16,7 +16,7 @@
 
 #include "engine/continuous_system.hpp"
 #include "engine/random_stream.hpp"
-#include "models/macro_action.hpp"
+#include "models/macro_action_kind.hpp"
 #include "models/motion/geometry.hpp"
 #include "models/motion/orca.hpp"
 #include "models/observation.hpp"
@@ -123,7 +123,7 @@ class RobotType {
 };
 
 // The paper's macro-action sets (index order of the spec), from the registered built-in kinds
-// (models/macro_actions/): carriers {0 GoToMuster, 1 PickUp, 2.. GoToSite(1..s-1)}; others
+// (models/macro_action_kinds/): carriers {0 GoToMuster, 1 PickUp, 2.. GoToSite(1..s-1)}; others
 // {0 GoToMuster, 1.. GoToSite(1..s-1)}. A type may append its own kinds.
 std::vector<MacroAction> carrier_macro_actions(int site_count);
 std::vector<MacroAction> observer_macro_actions(int site_count);

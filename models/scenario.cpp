@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/json_input.hpp"
-#include "engine/text_file.hpp"
+#include "engine/io/text_file.hpp"
 #include "models/robot_registry.hpp"
 
 namespace models {

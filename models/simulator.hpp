@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/episode.hpp"
+#include "engine/decision_log.hpp"
 #include "models/event_record.hpp"
 #include "models/policy.hpp"
 #include "models/scenario.hpp"

@@ -1,6 +1,6 @@
 #include "models/trace.hpp"
 
-#include "engine/atomic_file.hpp"
+#include "engine/io/atomic_file.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -160,7 +160,7 @@ void TraceRecorder::end(const EpisodeSummary& s) {
 std::string TraceRecorder::text() const { return doc_.dump(1); }
 
 void TraceRecorder::write(const std::string& path) const {
-  // Atomically, and never over something that is not a regular file (engine/output_path.hpp).
+  // Atomically, and never over something that is not a regular file (engine/io/output_path.hpp).
   engine::write_file_atomically(path, text() + "\n");
 }
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/child_process.hpp"
+#include "engine/io/child_process.hpp"
 
 namespace test_support {
 

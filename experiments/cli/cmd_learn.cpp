@@ -10,8 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/atomic_file.hpp"
-#include "engine/output_path.hpp"
+#include "engine/io/atomic_file.hpp"
+#include "engine/io/output_path.hpp"
 #include "engine/thread_pool.hpp"
 #include "experiments/cli/command.hpp"
 #include "experiments/cli/option_bounds.hpp"

@@ -10,8 +10,8 @@
 #include <sstream>
 
 #include "experiments/cli/command.hpp"
-#include "engine/atomic_file.hpp"
-#include "engine/output_path.hpp"
+#include "engine/io/atomic_file.hpp"
+#include "engine/io/output_path.hpp"
 #include "experiments/cli/option_bounds.hpp"
 #include "experiments/cli/scenario_path.hpp"
 #include "experiments/render/html_replay.hpp"

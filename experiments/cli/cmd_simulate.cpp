@@ -7,7 +7,7 @@
 #include <iomanip>
 #include <iostream>
 
-#include "engine/output_path.hpp"
+#include "engine/io/output_path.hpp"
 #include "engine/thread_pool.hpp"
 #include "experiments/cli/option_bounds.hpp"
 #include "experiments/cli/scenario_path.hpp"

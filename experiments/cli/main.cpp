@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "engine/json_input.hpp"
-#include "engine/temp_files.hpp"
+#include "engine/io/temp_files.hpp"
 #include "experiments/cli/command.hpp"
 
 namespace {

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/atomic_file.hpp"
+#include "engine/io/atomic_file.hpp"
 #include "engine/thread_pool.hpp"
 #include "experiments/cli/command.hpp"
 #include "experiments/dpomdp/dpomdp_experiments.hpp"

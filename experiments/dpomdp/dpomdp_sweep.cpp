@@ -10,9 +10,9 @@
 #include <sstream>
 #include <tuple>
 
-#include "engine/atomic_file.hpp"
+#include "engine/io/atomic_file.hpp"
 #include "engine/random_stream.hpp"
-#include "engine/text_file.hpp"
+#include "engine/io/text_file.hpp"
 #include "experiments/dpomdp/dpomdp_experiments.hpp"
 #include "experiments/scenario_files.hpp"
 #include "engine/json_input.hpp"

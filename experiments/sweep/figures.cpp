@@ -10,9 +10,9 @@
 #include <stdexcept>
 #include <tuple>
 
-#include "engine/child_process.hpp"
+#include "engine/io/child_process.hpp"
 #include "engine/gnuplot_text.hpp"
-#include "engine/output_path.hpp"
+#include "engine/io/output_path.hpp"
 #include "experiments/sweep/records.hpp"
 
 namespace experiments {

@@ -15,10 +15,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "engine/atomic_file.hpp"
-#include "engine/output_path.hpp"
+#include "engine/io/atomic_file.hpp"
+#include "engine/io/output_path.hpp"
 #include "engine/json_input.hpp"
-#include "engine/text_file.hpp"
+#include "engine/io/text_file.hpp"
 #include "experiments/sweep/records.hpp"
 #include "learning/learner_registry.hpp"
 #include "learning/memory_estimate.hpp"

@@ -1,6 +1,6 @@
 #include "experiments/sweep/records.hpp"
 
-#include "engine/atomic_file.hpp"
+#include "engine/io/atomic_file.hpp"
 #include "engine/json_input.hpp"
 
 #include <cmath>

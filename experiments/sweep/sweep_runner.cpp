@@ -21,7 +21,7 @@
 #include "experiments/sweep/claims.hpp"
 #include "experiments/sweep/data_cache.hpp"
 #include "experiments/sweep/figures.hpp"
-#include "engine/output_path.hpp"
+#include "engine/io/output_path.hpp"
 #include "experiments/sweep/output_folder.hpp"
 #include "experiments/sweep/records.hpp"
 #include "experiments/sweep/summary.hpp"

@@ -11,7 +11,7 @@
 #include <span>
 #include <vector>
 
-#include "engine/episode.hpp"
+#include "engine/decision_log.hpp"
 #include "engine/random_stream.hpp"
 #include "models/dpomdp/dpomdp_model.hpp"
 

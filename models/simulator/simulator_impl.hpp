@@ -1,14 +1,16 @@
 #pragma once
 // Inside the simulator (models/simulator.hpp): the per-episode state and the handlers of its
 // events, one concern per source file:
-//   models/simulator.cpp               the episode: set-up, the hybrid run loop's hooks
-//                                       (guard crossings), victims' events, the episode's end
-//   models/simulator/reference_clock.*  the fixed-step reference's grid
-//   models/simulator/guard_tracker.*    one robot's state between ticks and its goal's guard
-//   models/simulator/ticks.cpp          control ticks (synchronous inputs) and communication
-//   models/simulator/decisions.cpp      observations and decisions (sensing: inline below)
-//   models/simulator/macro_actions.cpp  the macro-action state machine
-//   models/simulator/records.cpp        event records, rewards, observer steps
+//   models/simulator.cpp                the episode: set-up, the hybrid run loop's hooks
+//                                        (guard crossings), victims' events, the episode's end
+//   models/simulator/reference_clock.*   the fixed-step reference's grid
+//   models/simulator/guard_tracker.*     one robot's state between ticks and its goal's guard
+//   models/simulator/ticks.cpp           control ticks (synchronous inputs) and communication
+//   models/simulator/decisions.cpp       observations and decisions (sensing: inline below)
+//   models/simulator/macro_action_state_machine.cpp
+//                                        the macro-action state machine
+//   models/simulator/episode_outputs.cpp what an episode puts out: event records, rewards,
+//                                        observer steps
 // Internal: not part of the library's interface.
 #include <limits>
 #include <memory>
@@ -18,7 +20,7 @@
 #include "engine/hybrid_run_loop.hpp"
 #include "engine/random_stream.hpp"
 #include "models/knowledge.hpp"
-#include "models/macro_action.hpp"
+#include "models/macro_action_kind.hpp"
 #include "models/simulator.hpp"
 #include "models/simulator/guard_tracker.hpp"
 #include "models/simulator/reference_clock.hpp"
@@ -173,7 +175,7 @@ struct Simulator::Impl final : engine::HybridSystem {
   void become_critical(int v);
   void death(int v);
 
-  // ---- records (simulator/records.cpp) ----
+  // ---- records (simulator/episode_outputs.cpp) ----
   bool recording() const { return options.record_events || options.observer != nullptr; }
   void record(const EventRecord& e);
   EventRecord make_record(EventKind kind, int robot = -1) const;
@@ -221,7 +223,7 @@ struct Simulator::Impl final : engine::HybridSystem {
   void apply_choice(int r, int observation, const PolicyChoice& choice);
   void update_snapshots();
 
-  // ---- the macro-action state machine (simulator/macro_actions.cpp) ----
+  // ---- the macro-action state machine (simulator/macro_action_state_machine.cpp) ----
   template <class F>
   engine::EventId schedule(double t, sim::Priority p, F&& f) {
     return queue.schedule(t, p, std::forward<F>(f));

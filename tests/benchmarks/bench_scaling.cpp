@@ -16,7 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench_timer.hpp"
-#include "engine/child_process.hpp"
+#include "engine/io/child_process.hpp"
 #include "engine/thread_pool.hpp"
 #include "experiments/sweep/records.hpp"
 

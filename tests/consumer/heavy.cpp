@@ -1,6 +1,6 @@
 #include "heavy.hpp"
 
-#include "models/macro_action_registry.hpp"
+#include "models/macro_action_kind_registry.hpp"
 #include "models/robot_registry.hpp"
 #include "models/robots/ugv.hpp"
 

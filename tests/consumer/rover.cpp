@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "models/macro_action_registry.hpp"
-#include "models/macro_actions/steps.hpp"
+#include "models/macro_action_kind_registry.hpp"
+#include "models/macro_action_kinds/steps.hpp"
 #include "models/robot_registry.hpp"
 
 namespace rover {
@@ -81,7 +81,7 @@ class Fetch final : public MacroActionKind {
   bool initiable(const Observation& o, const RobotType& type, int) const override {
     return type.traits().carry_capacity > 0 && o.self_state == 0 && o.location == 0;
   }
-  // The library's pick-up (models/macro_actions/steps.hpp), from anywhere: nobody to fetch,
+  // The library's pick-up (models/macro_action_kinds/steps.hpp), from anywhere: nobody to fetch,
   // it idles one primitive step, then ends (a decision loop at one instant otherwise).
   void start(MacroActionContext& c) const override { start_pickup(c, -1, {going, picking, idling}); }
   void on_goal(MacroActionContext& c) const override {

@@ -9,7 +9,7 @@
 #include "tests/dpomdp/dpomdp_test_paths.hpp"
 #include "tests/test_temp_dir.hpp"
 
-#include "engine/text_file.hpp"
+#include "engine/io/text_file.hpp"
 #include "models/dpomdp/dpomdp_model.hpp"
 
 using models::dpomdp::load_dpomdp;

@@ -4,7 +4,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "engine/atomic_file.hpp"
+#include "engine/io/atomic_file.hpp"
 #include "tests/test_temp_dir.hpp"
 
 namespace fs = std::filesystem;

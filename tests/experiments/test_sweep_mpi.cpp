@@ -9,7 +9,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "engine/child_process.hpp"
+#include "engine/io/child_process.hpp"
 #include "engine/json_input.hpp"
 #include "experiments/sweep/records.hpp"
 #include "experiments/sweep/sweep_config.hpp"

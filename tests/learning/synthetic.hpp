@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/episode.hpp"
+#include "engine/decision_log.hpp"
 #include "engine/random_stream.hpp"
 #include "learning/dataset.hpp"
 

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "models/macro_action_registry.hpp"
+#include "models/macro_action_kind_registry.hpp"
 #include "models/policies/expert_policy.hpp"
 #include "models/robot_registry.hpp"
 #include "models/simulator.hpp"

@@ -13,7 +13,7 @@
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include "engine/text_file.hpp"
+#include "engine/io/text_file.hpp"
 #include "experiments/render/trace_reader.hpp"
 #include "experiments/sweep/output_folder.hpp"
 #include "experiments/sweep/records.hpp"

@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "engine/child_process.hpp"
+#include "engine/io/child_process.hpp"
 
 namespace safety {
 

@@ -6,7 +6,7 @@
 #include <catch2/catch.hpp>
 
 #include "engine/json_input.hpp"
-#include "engine/text_file.hpp"
+#include "engine/io/text_file.hpp"
 #include "engine/thread_pool.hpp"
 #include "experiments/sweep/output_folder.hpp"
 #include "experiments/sweep/sweep_config.hpp"

@@ -1,7 +1,7 @@
 // Class 2: no shell anywhere. Figures run gnuplot from an argument vector in their folder.
 #include <catch2/catch.hpp>
 
-#include "engine/child_process.hpp"
+#include "engine/io/child_process.hpp"
 #include "experiments/sweep/sweep_config.hpp"
 #include "experiments/sweep/sweep_runner.hpp"
 #include "safety_helpers.hpp"

@@ -10,9 +10,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "engine/atomic_file.hpp"
-#include "engine/output_path.hpp"
-#include "engine/temp_files.hpp"
+#include "engine/io/atomic_file.hpp"
+#include "engine/io/output_path.hpp"
+#include "engine/io/temp_files.hpp"
 #include "safety_helpers.hpp"
 
 using namespace safety;

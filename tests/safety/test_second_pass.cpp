@@ -11,11 +11,11 @@
 
 #include <catch2/catch.hpp>
 
-#include "engine/atomic_file.hpp"
+#include "engine/io/atomic_file.hpp"
 #include "engine/gnuplot_text.hpp"
 #include "engine/json_input.hpp"
-#include "engine/output_path.hpp"
-#include "engine/text_file.hpp"
+#include "engine/io/output_path.hpp"
+#include "engine/io/text_file.hpp"
 #include "experiments/sweep/figures.hpp"
 #include "experiments/sweep/output_folder.hpp"
 #include "experiments/sweep/sweep_config.hpp"

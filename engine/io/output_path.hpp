@@ -45,7 +45,7 @@ OutputTarget check_output(const std::filesystem::path& path, std::string_view wh
 
 // Registers a file the running command reads (a scenario, config, dataset, controller, the
 // files of a --reuse-from folder): from then on, classify_output (and so every write of
-// engine/atomic_file.hpp) refuses a result whose path is it or leads to it (by device and inode,
+// engine/io/atomic_file.hpp) refuses a result whose path is it or leads to it (by device and inode,
 // or by normalized path when it does not exist), naming `what` and the path. For the life of
 // the process; thread-safe.
 void protect_input(const std::filesystem::path& path, std::string_view what = {});

@@ -1,4 +1,4 @@
-#include "engine/text_file.hpp"
+#include "engine/io/text_file.hpp"
 
 #include "engine/input_error.hpp"
 

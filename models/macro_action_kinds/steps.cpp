@@ -1,4 +1,4 @@
-#include "models/macro_actions/steps.hpp"
+#include "models/macro_action_kinds/steps.hpp"
 
 #include <limits>
 

@@ -1,8 +1,8 @@
 // The paper's GoToSite(i) and GoToMuster. Both move into their site and end there; a
 // GoToMuster that arrives holding victims first drops them off (stationary for the type's
 // drop-off duration), and ends early when its carried victim dies on the way.
-#include "models/macro_action_registry.hpp"
-#include "models/macro_actions/steps.hpp"
+#include "models/macro_action_kind_registry.hpp"
+#include "models/macro_action_kinds/steps.hpp"
 #include "models/robot_type.hpp"
 
 namespace models {

@@ -1,4 +1,4 @@
-#include "models/macro_action.hpp"
+#include "models/macro_action_kind.hpp"
 
 namespace models {
 

@@ -1,4 +1,5 @@
-// Event records, rewards and observer steps.
+// What an episode puts out: its event records (to the run's output and its observer), its
+// rewards (into the decision log and the summary) and the observer's steps.
 #include <cmath>
 
 #include "models/simulator/simulator_impl.hpp"

@@ -1,11 +1,11 @@
 #pragma once
 // Steps that macro-action kinds share, built on MacroActionContext's calls alone: the paper's
 // PickUp and GoToMuster (pick_up.cpp, go_to.cpp) and kinds of other projects (the test rover's
-// Fetch, tests/consumer/rover.cpp) use them. They live here, not in macro_action.hpp, because
-// they need the robot type's traits, the victims and the scenario, which macro_action.hpp's
+// Fetch, tests/consumer/rover.cpp) use them. They live here, not in macro_action_kind.hpp, because
+// they need the robot type's traits, the victims and the scenario, which macro_action_kind.hpp's
 // users (robot_type.hpp among them) must not depend on. The pick-up and drop-off timings are
 // those of docs/sar-domain.md ("Macro-actions and initiation sets").
-#include "models/macro_action.hpp"
+#include "models/macro_action_kind.hpp"
 
 namespace models {
 

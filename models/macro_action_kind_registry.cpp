@@ -1,4 +1,4 @@
-#include "models/macro_action_registry.hpp"
+#include "models/macro_action_kind_registry.hpp"
 
 #include <algorithm>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "engine/temp_files.hpp"
+#include "engine/io/temp_files.hpp"
 
 #include <array>
 #include <atomic>

@@ -1,6 +1,6 @@
-#include "engine/output_path.hpp"
+#include "engine/io/output_path.hpp"
 
-#include "engine/temp_files.hpp"
+#include "engine/io/temp_files.hpp"
 
 #include <atomic>
 #include <cerrno>

@@ -12,7 +12,7 @@
 // simulator's MacroActionState, reset at each start.
 //
 // Kinds register themselves by id in the MacroActionRegistry (macro_action_registry.hpp) from
-// their own source file (models/macro_actions/<id>.cpp for the built-in ones, or a robot
+// their own source file (models/macro_action_kinds/<id>.cpp for the built-in ones, or a robot
 // type's file); a robot type lists the macro-actions it offers, in index order, as
 // MacroAction values (a kind and its parameter).
 #include <span>
@@ -78,7 +78,7 @@ class MacroActionContext {
   // Ends the macro-action (a macro_action_end record); the robot decides again now.
   virtual void end(EndReason reason) = 0;
 
-  // The steps kinds share, built on these calls, are in models/macro_actions/steps.hpp.
+  // The steps kinds share, built on these calls, are in models/macro_action_kinds/steps.hpp.
 
  protected:
   ~MacroActionContext() = default;

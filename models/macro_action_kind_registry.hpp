@@ -1,6 +1,6 @@
 #pragma once
 // The registry of macro-action kinds, beside the robot types' (robot_registry.hpp). A kind's
-// source file (models/macro_actions/<id>.cpp for the built-in ones, picked up by the build
+// source file (models/macro_action_kinds/<id>.cpp for the built-in ones, picked up by the build
 // without any other edit, or a robot type's own file) registers it under its id with a
 // MacroActionRegistrar at static-initialisation time; robot types look kinds up by id when
 // they list their macro-actions. Registration happens before main(); lookups afterwards are
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "models/macro_action.hpp"
+#include "models/macro_action_kind.hpp"
 
 namespace models {
 

@@ -1,4 +1,4 @@
-#include "engine/child_process.hpp"
+#include "engine/io/child_process.hpp"
 
 #include <cerrno>
 #include <chrono>

@@ -1,7 +1,7 @@
 // The macro-action state machine, the same for every kind: a decision starts the chosen
 // macro-action (with its timeout), its kind's hooks run on its goal's guard crossing, on its
 // waits and on other robots' claims of victims, and it ends with a record and a new decision.
-// The kinds themselves are in models/macro_actions/ (or a robot type's own file); what they
+// The kinds themselves are in models/macro_action_kinds/ (or a robot type's own file); what they
 // may do is RobotContext, below.
 #include <algorithm>
 

@@ -4,11 +4,11 @@
 // (and a run that was killed midway) never see half a file, and concurrent writers of the same
 // target (threads, shards, MPI ranks) never write into each other's temporary.
 //
-// Only a regular file (or nothing) is ever replaced (engine/output_path.hpp): "-" and
+// Only a regular file (or nothing) is ever replaced (engine/io/output_path.hpp): "-" and
 // /dev/stdout go to standard output, an existing character device is written through, a FIFO,
 // directory or other special file is refused, and so is a path that is or leads to a protected
 // input (engine::protect_input). Temporaries are registered with
-// engine/temp_files.hpp, so SIGINT and SIGTERM remove them too.
+// engine/io/temp_files.hpp, so SIGINT and SIGTERM remove them too.
 #include <filesystem>
 #include <string>
 #include <string_view>

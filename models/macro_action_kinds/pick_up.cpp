@@ -3,8 +3,8 @@
 // its pick-up duration). When another robot claims or takes that victim first, it looks for
 // another; with none left it ends (no_victim). Finding none at the start, it idles for one
 // primitive step first.
-#include "models/macro_action_registry.hpp"
-#include "models/macro_actions/steps.hpp"
+#include "models/macro_action_kind_registry.hpp"
+#include "models/macro_action_kinds/steps.hpp"
 #include "models/robot_type.hpp"
 
 namespace models {

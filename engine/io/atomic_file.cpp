@@ -1,4 +1,4 @@
-#include "engine/atomic_file.hpp"
+#include "engine/io/atomic_file.hpp"
 
 #include <atomic>
 #include <cerrno>
@@ -11,8 +11,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "engine/output_path.hpp"
-#include "engine/temp_files.hpp"
+#include "engine/io/output_path.hpp"
+#include "engine/io/temp_files.hpp"
 
 namespace engine {
 
