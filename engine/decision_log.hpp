@@ -2,6 +2,7 @@
 // The record of one simulated episode of a macro-action decision process: what every
 // agent observed and chose at each of its (asynchronous) decisions, and the joint rewards.
 // Plain data, produced by simulators and consumed by learners.
+// What it implements is defined in docs/learning.md ("Data").
 #include <vector>
 
 namespace engine {

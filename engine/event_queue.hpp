@@ -1,6 +1,8 @@
 #pragma once
 // A discrete-event queue: events pop in (time, priority, insertion sequence) order, so
 // simultaneous events always run in the same order, whatever the platform.
+// What it implements is defined in docs/sar-domain.md ("Determinism": simultaneous events in (time,
+// priority, insertion) order).
 #include <cstdint>
 #include <functional>
 #include <limits>

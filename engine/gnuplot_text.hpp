@@ -7,6 +7,7 @@
 // macros, no backslash escapes), a quote is written twice, and control characters (newlines
 // included) become spaces, so the text can never end the literal or the line.
 // Domain-free: it knows gnuplot's quoting, nothing of figures.
+// What it implements is defined in docs/safety.md ("No shell, and no command through figure text").
 #include <string>
 #include <string_view>
 

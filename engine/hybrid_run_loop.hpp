@@ -16,6 +16,7 @@
 // events at one instant run in the queue's (time, priority, insertion) order. The loop knows
 // nothing of what the state is: the system integrates it (e.g. with engine::integrate) and
 // handles its crossings, and both kinds of handler may schedule or cancel events, or finish.
+// What it implements is defined in docs/sar-domain.md ("Robots and motion", the code paragraph).
 #include "engine/event_queue.hpp"
 
 namespace engine {

@@ -3,6 +3,8 @@
 // (seed, episode, robot, purpose), so every entity draws from its own stream and its values
 // do not depend on what other streams do. Distributions are Boost.Random's, whose output is
 // fixed by their implementation (unlike std:: distributions, which differ between libraries).
+// What it implements is defined in docs/sar-domain.md ("Determinism") and docs/learners.md
+// ("Seeds").
 #include <cstdint>
 #include <initializer_list>
 #include <span>

@@ -2,6 +2,8 @@
 // A fixed-size thread pool with a blocking, nestable parallel_for. Results must be written
 // by index, so the outcome never depends on the number of threads. A caller of parallel_for
 // (a worker included) runs unclaimed items itself, so nested loops cannot deadlock.
+// docs/learning.md (the E-step's reduction in chunk order, iSEM's "Determinism") and
+// docs/experiments.md (help_until) rely on these guarantees.
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>

@@ -2,6 +2,8 @@
 // The discrete events of a SAR episode that are worth recording (control and communication
 // ticks themselves are not), and why a macro-action ended. The simulator fills them when
 // RunOptions::record_events is set or an observer listens; traces are written from them.
+// What it implements is defined in docs/sar-domain.md ("Rewards, episodes and policies") and
+// models/trace_format.md.
 #include <array>
 #include <cstddef>
 #include <cstdint>

@@ -2,6 +2,8 @@
 // What one robot knows about the sites: the newest report per site (state, time observed),
 // from its own sensing or received by communication, and which reports are new since its last
 // decision. The observation's second location is chosen from the new ones.
+// What it implements is defined in docs/sar-domain.md ("Observations": the second location;
+// "Communication").
 #include <limits>
 #include <vector>
 

@@ -15,6 +15,7 @@
 // their own source file (models/macro_action_kinds/<id>.cpp for the built-in ones, or a robot
 // type's file); a robot type lists the macro-actions it offers, in index order, as
 // MacroAction values (a kind and its parameter).
+// What it implements is defined in docs/sar-domain.md ("Macro-actions and initiation sets").
 #include <span>
 #include <string>
 

@@ -5,6 +5,7 @@
 // MacroActionRegistrar at static-initialisation time; robot types look kinds up by id when
 // they list their macro-actions. Registration happens before main(); lookups afterwards are
 // read-only, hence thread-safe.
+// What it implements is defined in docs/sar-domain.md ("Macro-actions and initiation sets").
 #include <memory>
 #include <string>
 #include <vector>

@@ -8,6 +8,7 @@
 // s = 6), encoded as one index
 //   ((((self * s + loc) * 3 + loc_state) * s + loc2) * 3 + loc2_state)
 // so that the indices of a robot carrying at most one are the same whatever its capacity.
+// What it implements is defined in docs/sar-domain.md ("Observations").
 namespace models {
 
 inline constexpr int kSiteStates = 3;   // 0, 1, 2

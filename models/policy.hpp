@@ -8,6 +8,7 @@
 // patrol index, a controller's node); episodes that run concurrently each get their own
 // object from a PolicyFactory. Randomness comes from streams the policy derives itself from
 // the EpisodeInfo (policy_stream), never from a shared generator.
+// What it implements is defined in docs/sar-domain.md ("Rewards, episodes and policies").
 #include <cstdint>
 #include <functional>
 #include <memory>

@@ -4,6 +4,7 @@
 // factory under its model name with a RobotTypeRegistrar at static-initialisation time; the
 // scenario loader looks models up by the "model" field of each robot_types entry. Registration
 // happens before main(); lookups afterwards are read-only, hence thread-safe.
+// What it implements is defined in docs/sar-domain.md ("Robots and motion": new robot types).
 #include <memory>
 #include <string>
 #include <vector>

@@ -8,6 +8,8 @@
 //
 // New types register themselves in the RobotTypeRegistry (robot_registry.hpp) from their own
 // source file in models/robots/; the engine and the simulator never name a concrete type.
+// What it implements is defined in docs/sar-domain.md ("Robots and motion", "Observations": what
+// each robot senses).
 #include <cstdint>
 #include <memory>
 #include <span>

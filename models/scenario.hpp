@@ -5,6 +5,8 @@
 // (configs/scenarios/*.json); load_scenario() is the one place where that JSON is read and
 // validated (robot types read their own parameter block through the same strict reader).
 // A Scenario is immutable once loaded and may be shared by any number of episodes/threads.
+// What it implements is defined in docs/sar-domain.md (every section; the fields:
+// configs/scenarios/README.md).
 #include <cstddef>
 #include <memory>
 #include <string>

@@ -13,6 +13,8 @@
 // from episode to episode; it is not shared between threads: give each thread its own
 // Simulator and each episode its own Policy. Episode k depends only on (scenario, seed, k,
 // policy), never on what ran before or on the thread count.
+// What it implements is defined in docs/sar-domain.md (the episode: every section; "Deciding from
+// outside"; "Determinism").
 #include <cstdint>
 #include <memory>
 #include <span>

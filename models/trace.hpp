@@ -3,6 +3,7 @@
 // world, sites, walls, robot types and robots, victims, the poses and loads at every control
 // tick with every victim's status, and every discrete event. Byte-identical for the same
 // scenario, seed and episode.
+// What it implements is defined in docs/sar-domain.md.
 #include <cstdint>
 #include <string>
 

@@ -3,6 +3,7 @@
 // grid-cell centre of its site, with a random initial health that decays linearly until it is
 // delivered to the muster (health 1, no more decay). Death is at the exactly computable time
 // initial_health / decay_rate.
+// What it implements is defined in docs/sar-domain.md ("World and victims").
 #include <algorithm>
 #include <cstdint>
 #include <limits>

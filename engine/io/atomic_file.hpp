@@ -9,6 +9,8 @@
 // directory or other special file is refused, and so is a path that is or leads to a protected
 // input (engine::protect_input). Temporaries are registered with
 // engine/io/temp_files.hpp, so SIGINT and SIGTERM remove them too.
+// What it implements is defined in docs/safety.md ("What the program writes") and
+// docs/experiments.md ("What a sweep writes").
 #include <filesystem>
 #include <string>
 #include <string_view>

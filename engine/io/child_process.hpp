@@ -3,6 +3,7 @@
 // a working directory, and optional files for its standard output and error. No string is
 // ever interpreted by a shell, so paths with $(...), backticks, quotes or newlines are just
 // names.
+// What it implements is defined in docs/safety.md ("No shell, and no command through figure text").
 #include <filesystem>
 #include <optional>
 #include <string>

@@ -7,6 +7,8 @@
 // device or anything else that exists and is not a regular file is refused: it is never
 // replaced, and a FIFO is never opened (opening one blocks until a reader comes).
 // A result is never one of the files the command reads (protect_input), nor leads to one.
+// What it implements is defined in docs/safety.md ("What the program writes", "No input is ever
+// overwritten", "No output can hang").
 #include <filesystem>
 #include <stdexcept>
 #include <string>

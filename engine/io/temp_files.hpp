@@ -3,6 +3,8 @@
 // while it exists; on SIGINT, SIGTERM or SIGHUP a handler unlinks every registered temporary
 // and re-raises the signal with its default action, so an interrupted run leaves no
 // `*.tmp.*` files behind. Errors remove their temporaries themselves (the writers do).
+// What it implements is defined in docs/safety.md ("What the program writes": temporaries removed
+// on every exit the program controls).
 #include <cstddef>
 #include <filesystem>
 #include <string>

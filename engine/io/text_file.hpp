@@ -1,6 +1,8 @@
 #pragma once
 // Reading input files with errors that say what is wrong: "is a directory", "cannot open file
 // (No such file or directory)". JSON is read by engine/json_input.hpp.
+// What it implements is defined in docs/input.md and docs/safety.md ("Inputs cannot exhaust time or
+// memory").
 #include <cstddef>
 #include <filesystem>
 #include <istream>

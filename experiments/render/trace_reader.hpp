@@ -9,6 +9,8 @@
 // interpolated between that step and the next one (heading along the shorter arc); health is
 // exact at T (initial_health - decay_rate * T, 1 once delivered, 0 once dead or past its
 // death time).
+// What it implements is defined in models/trace_format.md and docs/sar-domain.md ("World and
+// victims").
 #include <algorithm>
 #include <cstdint>
 #include <stdexcept>

@@ -1,6 +1,7 @@
 #pragma once
 // Internal to the .dpomdp parser, shared by its files: dpomdp_parser.cpp (lines, checks, the
 // gzip reading), dpomdp_preamble.cpp (the header sections) and dpomdp_entries.cpp (T:, O:, R:).
+// What it implements is defined in docs/dpomdp.md ("The .dpomdp format as read here").
 #include <cstddef>
 #include <functional>
 #include <optional>

@@ -2,6 +2,7 @@
 // Dubins car: a forward-only unicycle whose turn rate is bounded by speed / minimum turning
 // radius. State (x, y, heading); inputs (speed, turn rate) held between control events, so
 // the exact flow is a straight segment or a circular arc.
+// What it implements is defined in docs/sar-domain.md ("Robots and motion": UGV motion).
 #include <span>
 
 #include "engine/continuous_system.hpp"

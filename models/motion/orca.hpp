@@ -8,6 +8,7 @@
 //
 // Synchronous use: compute every agent's new velocity from the old state, then move them all,
 // so results do not depend on agent order (neighbours are also sorted by distance internally).
+// What it implements is defined in docs/sar-domain.md ("Robots and motion": UGV motion).
 #include <cstddef>
 #include <span>
 #include <vector>

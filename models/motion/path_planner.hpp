@@ -5,6 +5,7 @@
 // corners of the inflated boxes are the graph nodes, visibility between them is precomputed,
 // and a query only links start and goal to the visible corners and runs Dijkstra. Paths are
 // taut by construction (no grid, no string-pulling needed) and queries take microseconds.
+// What it implements is defined in docs/sar-domain.md ("Robots and motion": with obstacles).
 #include <optional>
 #include <vector>
 

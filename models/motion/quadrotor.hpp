@@ -6,6 +6,7 @@
 // system augmented with the (constant) command; that exponential has a closed form per axis,
 // used here for any dt (guard bisection calls flow at arbitrary times) and checked against
 // Eigen's general matrix exponential in the tests.
+// What it implements is defined in docs/sar-domain.md ("Robots and motion": UAV motion).
 #include <span>
 
 #include "engine/continuous_system.hpp"

@@ -15,6 +15,7 @@
 // starts. Steady state allocates nothing (planning happens once per goal and on escapes).
 // Known limit: four or more cars converging on one point can still jam nose to nose (a
 // forward-only car cannot back out); 2-3 cars, and cars sent to region goals, resolve.
+// What it implements is defined in docs/sar-domain.md ("Robots and motion": UGV motion).
 #include <cmath>
 #include <cstdint>
 #include <span>

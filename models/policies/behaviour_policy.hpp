@@ -5,6 +5,8 @@
 // which sums to 1 over the valid set because the expert's choice is always valid (see
 // expert_policy.hpp), and is > 0 for every valid m when rho < 1. The expert's patrol memory
 // follows the macro-actions actually executed.
+// What it implements is defined in docs/sar-domain.md ("Rewards, episodes and policies": the
+// behaviour policy).
 #include <vector>
 
 #include "models/policies/expert_policy.hpp"

@@ -1,6 +1,7 @@
 #pragma once
 // Factories of the built-in policies, by name: "random", "expert", "behaviour" (with rho).
 // The scenario must outlive the factories and the policies they make.
+// What it implements is defined in docs/sar-domain.md ("Rewards, episodes and policies").
 #include <string>
 
 #include "models/policy.hpp"

@@ -12,6 +12,8 @@
 // A patrol step skips the current location. If a rule's macro-action is outside the
 // initiation set the next rule applies; if none applies (never with the default initiation
 // sets), the lowest-index valid macro-action is taken. So the expert's choice is always valid.
+// What it implements is defined in docs/sar-domain.md ("Rewards, episodes and policies": the expert
+// UGV and UAV).
 #include <vector>
 
 #include "models/policy.hpp"

@@ -1,6 +1,7 @@
 #pragma once
 // Uniform over the valid macro-actions; probability 1 / |valid|. Each robot draws from its own
 // policy stream, derived from (seed, episode, robot).
+// What it implements is defined in docs/sar-domain.md ("Rewards, episodes and policies").
 #include <vector>
 
 #include "models/policy.hpp"

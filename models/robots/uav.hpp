@@ -4,6 +4,7 @@
 // nothing, cannot carry; over a site it sees where victims are but not their health.
 // Registered as model "uav". Reusable like the UGV (ugv.hpp): read_uav_params(), UavType's
 // second constructor and its body.
+// What it implements is defined in docs/sar-domain.md ("Robots and motion": UAV motion).
 #include "engine/json_input.hpp"
 #include "models/motion/quadrotor.hpp"
 #include "models/robot_type.hpp"

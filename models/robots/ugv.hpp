@@ -8,6 +8,8 @@
 // entry's keys, UgvType's second constructor takes your model name and macro-actions, and
 // its make_body() gives the UGV's body (README, "Adding a robot type"). A variant with only
 // other numbers needs no code at all: a second robot_types entry with "model": "ugv".
+// What it implements is defined in docs/sar-domain.md ("Robots and motion": UGV motion, process
+// noise).
 #include <bit>
 #include <cmath>
 #include <cstdint>

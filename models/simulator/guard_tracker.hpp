@@ -7,6 +7,7 @@
 // to the current time lazily, when something needs them. locate() looks for the goal's
 // crossing: by the engine's bracketed bisection in the event-driven run, by sampling the
 // reference clock's grid in the fixed-step reference. Internal to the simulator.
+// What it implements is defined in docs/sar-domain.md ("Robots and motion", the code paragraph).
 #include <cstdint>
 #include <utility>
 #include <span>

@@ -12,6 +12,7 @@
 //   models/simulator/episode_outputs.cpp what an episode puts out: event records, rewards,
 //                                        observer steps
 // Internal: not part of the library's interface.
+// What it implements is defined in docs/sar-domain.md (every section).
 #include <limits>
 #include <memory>
 #include <vector>
