@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <functional>
 
-#include "engine/episode.hpp"
+#include "engine/decision_log.hpp"
 #include "engine/thread_pool.hpp"
 #include "learning/controller.hpp"
 #include "learning/dataset.hpp"

@@ -3,6 +3,7 @@
 // grid-cell centre of its site, with a random initial health that decays linearly until it is
 // delivered to the muster (health 1, no more decay). Death is at the exactly computable time
 // initial_health / decay_rate.
+// What it implements is defined in docs/sar-domain.md ("World and victims").
 #include <algorithm>
 #include <cstdint>
 #include <limits>
@@ -10,12 +11,9 @@
 
 #include "engine/random_stream.hpp"
 #include "models/scenario.hpp"
+#include "models/victim_status.hpp"
 
 namespace models {
-
-enum class VictimStatus : std::uint8_t { waiting, carried, delivered, dead };
-
-const char* victim_status_name(VictimStatus s);
 
 struct Victim {
   Vec2 position = Vec2::Zero();  // where it waits (while carried it moves with its carrier)

@@ -9,6 +9,8 @@
 // interpolated between that step and the next one (heading along the shorter arc); health is
 // exact at T (initial_health - decay_rate * T, 1 once delivered, 0 once dead or past its
 // death time).
+// What it implements is defined in models/trace_format.md and docs/sar-domain.md ("World and
+// victims").
 #include <algorithm>
 #include <cstdint>
 #include <stdexcept>
@@ -18,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/json_input.hpp"
+#include "models/victim_status.hpp"
 
 namespace experiments::render {
 
@@ -55,8 +58,9 @@ struct VictimInfo {
   double initial_health = 1, decay_rate = 0.01, death_time = 100;
 };
 
-enum class VictimStatus { waiting, carried, delivered, dead };
-const char* status_name(VictimStatus s);
+// The models' states and names (models/victim_status.hpp), the ones the simulator writes.
+using models::VictimStatus;
+using models::victim_status_name;
 
 struct RobotState {
   double x = 0, y = 0, heading = 0;

@@ -3,7 +3,7 @@
 #include <filesystem>
 
 #include "engine/json_input.hpp"
-#include "engine/text_file.hpp"
+#include "engine/io/text_file.hpp"
 #include "experiments/on_policy.hpp"
 #include "experiments/sweep/records.hpp"
 #include "experiments/sweep/seeds.hpp"

@@ -126,19 +126,7 @@ void read_grid(const engine::JsonObject& top, SweepGrid& g) {
 // Every registered learner's sections, parsed once (learning/learner.hpp). A section no
 // learner reads is an unknown key of the config (top.only).
 std::vector<std::shared_ptr<const learning::LearnerSettings>> parse_learners(const engine::JsonObject& top) {
-  std::vector<std::pair<std::string, engine::JsonObject>> sections;
-  for (const learning::Learner* l : learning::learners())
-    for (const std::string& name : l->sections())
-      if (top.has(name) && std::none_of(sections.begin(), sections.end(), [&](const auto& p) { return p.first == name; }))
-        sections.emplace_back(name, top.object(name));
-  const learning::SectionLookup lookup = [&](std::string_view name) -> const engine::JsonObject* {
-    for (const auto& [n, o] : sections)
-      if (n == name) return &o;
-    return nullptr;
-  };
-  std::vector<std::shared_ptr<const learning::LearnerSettings>> out;
-  for (const learning::Learner* l : learning::learners()) out.push_back(l->parse(lookup));
-  return out;
+  return learning::parse_learners_from(top, learning::learners());
 }
 
 void read_learners(const engine::JsonObject& top, SweepConfig& c) { c.learner_settings = parse_learners(top); }

@@ -11,7 +11,7 @@
 #include <set>
 #include <sstream>
 
-#include "engine/output_path.hpp"
+#include "engine/io/output_path.hpp"
 #include "engine/thread_pool.hpp"
 #include "experiments/data_collection.hpp"
 #include "experiments/progress.hpp"

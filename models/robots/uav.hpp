@@ -4,6 +4,7 @@
 // nothing, cannot carry; over a site it sees where victims are but not their health.
 // Registered as model "uav". Reusable like the UGV (ugv.hpp): read_uav_params(), UavType's
 // second constructor and its body.
+// What it implements is defined in docs/sar-domain.md ("Robots and motion": UAV motion).
 #include "engine/json_input.hpp"
 #include "models/motion/quadrotor.hpp"
 #include "models/robot_type.hpp"
@@ -17,7 +18,8 @@ struct UavParams {
 
 // Reads every key of a "uav" robot_types entry but "model" (radius, senses_health,
 // control_period, max_speed, gravity, attitude_time_constant, max_tilt, position_gain,
-// braking_acceleration, velocity_gain, tilt_damping) without calling p.finish().
+// braking_acceleration, velocity_gain, tilt_damping; the traits among them through
+// read_robot_traits, robot_traits.hpp) without calling p.finish().
 UavParams read_uav_params(const engine::JsonObject& p);
 
 class UavType : public RobotType {

@@ -8,6 +8,8 @@
 // entry's keys, UgvType's second constructor takes your model name and macro-actions, and
 // its make_body() gives the UGV's body (README, "Adding a robot type"). A variant with only
 // other numbers needs no code at all: a second robot_types entry with "model": "ugv".
+// What it implements is defined in docs/sar-domain.md ("Robots and motion": UGV motion, process
+// noise).
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -33,8 +35,9 @@ struct UgvParams {
 // Reads every key of a "ugv" robot_types entry but "model" (radius, senses_health,
 // carry_capacity, control_period, max_speed, min_turning_radius, speed_noise,
 // pickup_distance, pickup_duration, dropoff_duration, orca, navigation, planner; optional
-// expert_when_partly_loaded) through the strict reader, without calling p.finish(): a type
-// built on the UGV reads its own keys from the same block, then calls p.finish().
+// expert_when_partly_loaded; the traits among them through read_robot_traits, robot_traits.hpp)
+// through the strict reader, without calling p.finish(): a type built on the UGV reads its own
+// keys from the same block, then calls p.finish().
 UgvParams read_ugv_params(const engine::JsonObject& p);
 
 class UgvType : public RobotType {

@@ -2,10 +2,9 @@
 
 #include <cmath>
 
-#include "models/macro_action_registry.hpp"
+#include "models/macro_action_kind_registry.hpp"
+#include "models/macro_action_kinds/steps.hpp"
 #include "models/robot_registry.hpp"
-#include "models/scenario.hpp"
-#include "models/victims.hpp"
 
 namespace rover {
 
@@ -82,33 +81,23 @@ class Fetch final : public MacroActionKind {
   bool initiable(const Observation& o, const RobotType& type, int) const override {
     return type.traits().carry_capacity > 0 && o.self_state == 0 && o.location == 0;
   }
-  void start(MacroActionContext& c) const override {
-    const int v = c.nearest_free_victim();
-    if (v < 0) {
-      // Nobody to fetch: idle one primitive step, then end (a decision loop at one instant
-      // otherwise).
-      c.state().stage = idling;
-      c.stop();
-      c.wait(c.scenario().primitive_step, idling);
-      return;
-    }
-    c.go_for_victim(v, going, picking);
-  }
+  // The library's pick-up (models/macro_action_kinds/steps.hpp), from anywhere: nobody to fetch,
+  // it idles one primitive step, then ends (a decision loop at one instant otherwise).
+  void start(MacroActionContext& c) const override { start_pickup(c, -1, {going, picking, idling}); }
   void on_goal(MacroActionContext& c) const override {
-    if (c.state().stage == going) c.begin_pickup(picking);
-    else if (c.state().stage == returning) begin_dropoff(c);
+    if (c.state().stage == going) begin_pickup(c, picking);
+    else if (c.state().stage == returning) drop_off(c);
   }
   void on_timer(MacroActionContext& c, int tag) const override {
     switch (tag) {
       case idling: c.end(EndReason::no_victim); break;
       case picking: {
-        const int v = c.state().victim;
-        c.pick_up(v);
+        const int v = complete_pickup(c);
         c.state().claimed_victim = -1;
         c.state().stage = returning;
         c.victim_gone(v);  // others going for it look elsewhere
         c.move_to_site(0);
-        if (c.inside(0)) begin_dropoff(c);
+        if (c.inside(0)) drop_off(c);
         break;
       }
       case dropping:
@@ -131,9 +120,9 @@ class Fetch final : public MacroActionKind {
   }
 
  private:
-  static void begin_dropoff(MacroActionContext& c) {
+  static void drop_off(MacroActionContext& c) {
     c.state().stage = dropping;
-    c.begin_dropoff(dropping);
+    begin_dropoff(c, dropping);
   }
 };
 

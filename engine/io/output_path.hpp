@@ -7,6 +7,8 @@
 // device or anything else that exists and is not a regular file is refused: it is never
 // replaced, and a FIFO is never opened (opening one blocks until a reader comes).
 // A result is never one of the files the command reads (protect_input), nor leads to one.
+// What it implements is defined in docs/safety.md ("What the program writes", "No input is ever
+// overwritten", "No output can hang").
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -45,7 +47,7 @@ OutputTarget check_output(const std::filesystem::path& path, std::string_view wh
 
 // Registers a file the running command reads (a scenario, config, dataset, controller, the
 // files of a --reuse-from folder): from then on, classify_output (and so every write of
-// engine/atomic_file.hpp) refuses a result whose path is it or leads to it (by device and inode,
+// engine/io/atomic_file.hpp) refuses a result whose path is it or leads to it (by device and inode,
 // or by normalized path when it does not exist), naming `what` and the path. For the life of
 // the process; thread-safe.
 void protect_input(const std::filesystem::path& path, std::string_view what = {});
