@@ -2,7 +2,7 @@
 set terminal pngcairo size 1800,450 noenhanced
 set output 'fig_estimator_audit.png'
 set multiplot layout 1,4 title 'Estimates on D_test against the on-policy truth'
-set title 'eq1: Spearman 0.431'
+set title 'eq1: Spearman 0.232'
 set xlabel 'on-policy value (truth)'
 set ylabel 'estimate'
 set grid
@@ -14,7 +14,7 @@ set ylabel 'estimate'
 set grid
 unset key
 plot 'fig_estimator_audit.dat' index 1 using 1:2 with points pt 7 ps 0.6
-set title 'wpdis: Spearman 0.195'
+set title 'wpdis: Spearman 0.168'
 set xlabel 'on-policy value (truth)'
 set ylabel 'estimate'
 set grid
@@ -30,7 +30,7 @@ unset multiplot
 set terminal svg size 1800,450 dynamic noenhanced
 set output 'fig_estimator_audit.svg'
 set multiplot layout 1,4 title 'Estimates on D_test against the on-policy truth'
-set title 'eq1: Spearman 0.431'
+set title 'eq1: Spearman 0.232'
 set xlabel 'on-policy value (truth)'
 set ylabel 'estimate'
 set grid
@@ -42,7 +42,7 @@ set ylabel 'estimate'
 set grid
 unset key
 plot 'fig_estimator_audit.dat' index 1 using 1:2 with points pt 7 ps 0.6
-set title 'wpdis: Spearman 0.195'
+set title 'wpdis: Spearman 0.168'
 set xlabel 'on-policy value (truth)'
 set ylabel 'estimate'
 set grid

@@ -30,6 +30,7 @@ plot 'fig_onpolicy_value_q50.dat' index 0 using ($1+-0.030000):2:3 with yerrorli
      'fig_onpolicy_value_q50.dat' index 2 using ($1+0.030000):2:3 with yerrorlines lw 2 title 'iSEM (select by rollouts, not batch) [simulated episodes 5000-5680]', \
      1.199695 with lines dt 2 lw 2 title 'advantage-weighted cloning (beyond the paper) [simulated episodes 0]', \
      1.352315 with lines dt 2 lw 2 title 'frequency baseline [simulated episodes 0]', \
+     1.924045 with lines dt 2 lw 2 title 'row search (beyond the paper, simulates) [simulated episodes 70550]', \
      1.442211 with lines dt 3 lw 1 title 'expert (on-policy)', \
      0.130867 with lines dt 3 lw 1 title 'behaviour rho=0.5 (on-policy)'
 set terminal svg size 1000,700 dynamic noenhanced

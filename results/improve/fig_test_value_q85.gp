@@ -30,6 +30,7 @@ plot 'fig_test_value_q85.dat' index 0 using ($1+-0.030000):2:3 with yerrorlines 
      'fig_test_value_q85.dat' index 2 using ($1+0.030000):2:3 with yerrorlines lw 2 title 'iSEM (select by rollouts, not batch) [simulated episodes 4460-5060]', \
      1.373065 with lines dt 2 lw 2 title 'advantage-weighted cloning (beyond the paper) [simulated episodes 0]', \
      1.447913 with lines dt 2 lw 2 title 'frequency baseline [simulated episodes 0]', \
+     0.083023 with lines dt 2 lw 2 title 'row search (beyond the paper, simulates) [simulated episodes 72700]', \
      1.442211 with lines dt 3 lw 1 title 'expert (on-policy)', \
      1.163484 with lines dt 3 lw 1 title 'behaviour rho=0.85 (on-policy)'
 set terminal svg size 1000,700 dynamic noenhanced
