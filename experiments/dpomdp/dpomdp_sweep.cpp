@@ -473,6 +473,28 @@ std::pair<std::string, std::string> estimator_tables(const std::vector<Record>& 
   return {estimators_md, estimators_csv};
 }
 
+// A one-sided paired comparison over repetitions, d = v - base: supported when t > t_0.95(n - 1).
+struct PairedClaim {
+  double mean_d = 0.0, t = 0.0, critical = 0.0;
+  bool supported = false;
+  // "mean d | t (crit) | verdict", three cells of a claims table.
+  std::string cells() const {
+    return fmt(mean_d) + " | " + fmt(t, 2) + " (" + fmt(critical, 2) + ") | " + (supported ? "supported" : "not supported");
+  }
+};
+
+PairedClaim beats(const std::vector<double>& v, const std::vector<double>& base) {
+  std::vector<double> d(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) d[i] = v[i] - base[i];
+  const auto s = summarize(d);
+  PairedClaim c;
+  c.mean_d = s.mean;
+  c.t = experiments::paired_t(d).t;
+  c.critical = experiments::t_critical_95(static_cast<int>(s.n) - 1);
+  c.supported = c.t > c.critical;
+  return c;
+}
+
 // claims.md: iSEM's claims on exact (infinite-horizon) values, per (problem, Q, K), each larger
 // M against PoEM.
 std::string claims_text(const SweepConfig& config, std::map<CellKey, std::vector<const Record*>>& cells) {
@@ -516,13 +538,8 @@ std::string claims_text(const SweepConfig& config, std::map<CellKey, std::vector
             claims += "- | - | - | - | - |\n";
             continue;
           }
-          std::vector<double> d(v.size());
-          for (std::size_t i = 0; i < v.size(); ++i) d[i] = v[i] - poem[i];
-          const auto sd = summarize(d);
-          const double t1 = experiments::paired_t(d).t;
-          const double c1 = experiments::t_critical_95(sd.n - 1);
-          const bool ok1 = t1 > c1;
-          c1_yes += ok1;
+          const PairedClaim c1 = beats(v, poem);
+          c1_yes += c1.supported;
           ++c1_all;
           std::vector<double> ap, ai;
           const double mp = experiments::median(poem), mi = experiments::median(v);
@@ -533,8 +550,7 @@ std::string claims_text(const SweepConfig& config, std::map<CellKey, std::vector
           const bool ok3 = t3 > c3;
           c3_yes += ok3;
           ++c3_all;
-          claims += fmt(sd.mean) + " | " + fmt(t1, 2) + " (" + fmt(c1, 2) + ") | " + (ok1 ? "supported" : "not supported") +
-                    " | " + fmt(t3, 2) + " (" + fmt(c3, 2) + ") | " + (ok3 ? "supported" : "not supported") + " |\n";
+          claims += c1.cells() + " | " + fmt(t3, 2) + " (" + fmt(c3, 2) + ") | " + (ok3 ? "supported" : "not supported") + " |\n";
         }
         bool monotone = true;
         for (std::size_t i = 1; i < sds.size(); ++i) monotone = monotone && sds[i] <= sds[i - 1] + 1e-12;
@@ -548,17 +564,11 @@ std::string claims_text(const SweepConfig& config, std::map<CellKey, std::vector
           if (a.slots != 0) continue;
           const auto v = values(pn, Q, K, a);
           const auto s = summarize(v);
-          std::vector<double> d(v.size());
-          for (std::size_t i = 0; i < v.size(); ++i) d[i] = v[i] - poem[i];
-          const auto sd = summarize(d);
-          const double t4 = experiments::paired_t(d).t;
-          const double c4 = experiments::t_critical_95(sd.n - 1);
-          const bool ok4 = t4 > c4;
-          c4_yes += ok4;
+          const PairedClaim c4 = beats(v, poem);
+          c4_yes += c4.supported;
           ++c4_all;
           claims += "| " + cell_label(a, cells[key_of(pn, Q, K, a)]) + " | " + fmt(s.mean) + " | " + fmt(s.sd) + " | " +
-                    fmt(sd.mean) + " | " + fmt(t4, 2) + " (" + fmt(c4, 2) + ") | " +
-                    (ok4 ? "supported" : "not supported") + " |\n";
+                    c4.cells() + " |\n";
         }
         claims += "\n";
       }
