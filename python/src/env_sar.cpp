@@ -16,6 +16,7 @@
 #include "models/policies/expert_policy.hpp"
 #include "models/simulator.hpp"
 #include "models/trace.hpp"
+#include "models/victim_status.hpp"
 
 namespace macdec_python {
 
@@ -140,7 +141,9 @@ class SarEnv {
     d["victim_status"] = status;
     d["victim_carrier"] = carrier;
     d["victim_health"] = health;
-    d["victim_status_names"] = py::make_tuple("waiting", "carried", "delivered", "dead");
+    py::tuple names(models::kVictimStatusNames.size());  // by status value, the traces' names
+    for (std::size_t i = 0; i < models::kVictimStatusNames.size(); ++i) names[i] = models::kVictimStatusNames[i];
+    d["victim_status_names"] = names;
     return d;
   }
 
