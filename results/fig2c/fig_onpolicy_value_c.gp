@@ -29,9 +29,9 @@ set output 'fig_onpolicy_value_c.png'
 plot 'fig_onpolicy_value_c.dat' index 0 using ($1*0.985000):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) rho=0.5 [simulated episodes 0]', \
      'fig_onpolicy_value_c.dat' index 1 using ($1*1.000000):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) rho=0.75 [simulated episodes 0]', \
      'fig_onpolicy_value_c.dat' index 2 using ($1*1.015000):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) rho=0.85 [simulated episodes 0]', \
-     0.173247 with lines dt 2 lw 2 title 'PoEM rho=0.5 [simulated episodes 0] (M = 1)', \
-     0.850270 with lines dt 2 lw 2 title 'PoEM rho=0.75 [simulated episodes 0] (M = 1)', \
-     0.981404 with lines dt 2 lw 2 title 'PoEM rho=0.85 [simulated episodes 0] (M = 1)', \
+     0.252362 with lines dt 2 lw 2 title 'PoEM rho=0.5 [simulated episodes 0] (M = 1)', \
+     0.848513 with lines dt 2 lw 2 title 'PoEM rho=0.75 [simulated episodes 0] (M = 1)', \
+     0.984285 with lines dt 2 lw 2 title 'PoEM rho=0.85 [simulated episodes 0] (M = 1)', \
      1.352315 with lines dt 2 lw 2 title 'frequency baseline rho=0.5 [simulated episodes 0]', \
      1.409229 with lines dt 2 lw 2 title 'frequency baseline rho=0.75 [simulated episodes 0]', \
      1.407575 with lines dt 2 lw 2 title 'frequency baseline rho=0.85 [simulated episodes 0]', \

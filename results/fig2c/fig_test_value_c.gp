@@ -31,7 +31,7 @@ plot 'fig_test_value_c.dat' index 0 using ($1*0.985000):2:3 with yerrorlines lw 
      'fig_test_value_c.dat' index 2 using ($1*1.015000):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) rho=0.85 [simulated episodes 0]', \
      0.000000 with lines dt 2 lw 2 title 'PoEM rho=0.5 [simulated episodes 0] (M = 1)', \
      0.517503 with lines dt 2 lw 2 title 'PoEM rho=0.75 [simulated episodes 0] (M = 1)', \
-     0.055910 with lines dt 2 lw 2 title 'PoEM rho=0.85 [simulated episodes 0] (M = 1)', \
+     0.043868 with lines dt 2 lw 2 title 'PoEM rho=0.85 [simulated episodes 0] (M = 1)', \
      -1.730085 with lines dt 2 lw 2 title 'frequency baseline rho=0.5 [simulated episodes 0]', \
      1.071105 with lines dt 2 lw 2 title 'frequency baseline rho=0.75 [simulated episodes 0]', \
      1.447913 with lines dt 2 lw 2 title 'frequency baseline rho=0.85 [simulated episodes 0]', \
