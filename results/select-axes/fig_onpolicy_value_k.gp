@@ -30,7 +30,7 @@ plot 'fig_onpolicy_value_k.dat' index 0 using ($1*0.970000):2:3 with yerrorlines
      'fig_onpolicy_value_k.dat' index 1 using ($1*0.985000):2:3 with yerrorlines lw 2 title 'frequency baseline [simulated episodes 0]', \
      'fig_onpolicy_value_k.dat' index 2 using ($1*1.000000):2:3 with yerrorlines lw 2 title 'iSEM (select by clipped IS) [simulated episodes 0]', \
      'fig_onpolicy_value_k.dat' index 3 using ($1*1.015000):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) [simulated episodes 0]', \
-     'fig_onpolicy_value_k.dat' index 4 using ($1*1.030000):2:3 with yerrorlines lw 2 title 'iSEM (select by rollouts, not batch) [simulated episodes 11040-13920]', \
+     'fig_onpolicy_value_k.dat' index 4 using ($1*1.030000):2:3 with yerrorlines lw 2 title 'iSEM (select by rollouts, not batch) [simulated episodes 11320-13920]', \
      1.442211 with lines dt 3 lw 1 title 'expert (on-policy)', \
      1.163484 with lines dt 3 lw 1 title 'behaviour rho=0.85 (on-policy)'
 set terminal svg size 1000,700 dynamic noenhanced

@@ -28,7 +28,7 @@ set terminal pngcairo size 1000,700 noenhanced
 set output 'fig_test_value_m.png'
 plot 'fig_test_value_m.dat' index 0 using ($1*0.985000):2:3 with yerrorlines lw 2 title 'iSEM (select by clipped IS) [simulated episodes 0]', \
      'fig_test_value_m.dat' index 1 using ($1*1.000000):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) [simulated episodes 0]', \
-     'fig_test_value_m.dat' index 2 using ($1*1.015000):2:3 with yerrorlines lw 2 title 'iSEM (select by rollouts, not batch) [simulated episodes 1320-11040]', \
+     'fig_test_value_m.dat' index 2 using ($1*1.015000):2:3 with yerrorlines lw 2 title 'iSEM (select by rollouts, not batch) [simulated episodes 1200-11320]', \
      0.000000 with lines dt 2 lw 2 title 'PoEM [simulated episodes 0] (M = 1)', \
      1.237356 with lines dt 2 lw 2 title 'frequency baseline [simulated episodes 0]', \
      1.442211 with lines dt 3 lw 1 title 'expert (on-policy)', \
