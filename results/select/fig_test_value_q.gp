@@ -29,7 +29,7 @@ plot 'fig_test_value_q.dat' index 0 using ($1+-0.270000):2:3 with yerrorlines lw
      'fig_test_value_q.dat' index 1 using ($1+-0.135000):2:3 with yerrorlines lw 2 title 'iSEM (select by WPDIS) [simulated episodes 0]', \
      'fig_test_value_q.dat' index 2 using ($1+0.000000):2:3 with yerrorlines lw 2 title 'iSEM (select by clipped IS) [simulated episodes 0]', \
      'fig_test_value_q.dat' index 3 using ($1+0.135000):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) [simulated episodes 0]', \
-     'fig_test_value_q.dat' index 4 using ($1+0.270000):2:3 with yerrorlines lw 2 title 'iSEM (select by rollouts, not batch) [simulated episodes 11640-12020]', \
+     'fig_test_value_q.dat' index 4 using ($1+0.270000):2:3 with yerrorlines lw 2 title 'iSEM (select by rollouts, not batch) [simulated episodes 11040-12100]', \
      1.447913 with lines dt 2 lw 2 title 'frequency baseline [simulated episodes 0]', \
      1.442211 with lines dt 3 lw 1 title 'expert (on-policy)', \
      1.163484 with lines dt 3 lw 1 title 'behaviour rho=0.85 (on-policy)'

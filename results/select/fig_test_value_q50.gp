@@ -29,7 +29,7 @@ plot 'fig_test_value_q50.dat' index 0 using ($1+-0.270000):2:3 with yerrorlines 
      'fig_test_value_q50.dat' index 1 using ($1+-0.135000):2:3 with yerrorlines lw 2 title 'iSEM (select by WPDIS) [simulated episodes 0]', \
      'fig_test_value_q50.dat' index 2 using ($1+0.000000):2:3 with yerrorlines lw 2 title 'iSEM (select by clipped IS) [simulated episodes 0]', \
      'fig_test_value_q50.dat' index 3 using ($1+0.135000):2:3 with yerrorlines lw 2 title 'iSEM (select by eq. 1) [simulated episodes 0]', \
-     'fig_test_value_q50.dat' index 4 using ($1+0.270000):2:3 with yerrorlines lw 2 title 'iSEM (select by rollouts, not batch) [simulated episodes 13020-13640]', \
+     'fig_test_value_q50.dat' index 4 using ($1+0.270000):2:3 with yerrorlines lw 2 title 'iSEM (select by rollouts, not batch) [simulated episodes 13160-13660]', \
      -1.730085 with lines dt 2 lw 2 title 'frequency baseline [simulated episodes 0]', \
      1.442211 with lines dt 3 lw 1 title 'expert (on-policy)', \
      0.130867 with lines dt 3 lw 1 title 'behaviour rho=0.5 (on-policy)'
