@@ -6,6 +6,7 @@
 
 #include "engine/random_stream.hpp"
 #include "experiments/controller_policy.hpp"
+#include "experiments/dpomdp/dpomdp_episode_source.hpp"
 #include "experiments/on_policy.hpp"
 #include "experiments/sar_episode_source.hpp"
 #include "learning/learner_registry.hpp"
@@ -69,6 +70,18 @@ learning::LearnerResult run_learn_request(const LearnRequest& request, const Pre
   // A learner that simulates runs the scenario; the caller checked that it is the data's.
   const SarEpisodeSource simulator(*scenario, train.header.scenario_hash);
   return run_learn_request(request, prepared, train, train_data, eval_data, &simulator, rollout, pool);
+}
+
+learning::LearnerResult run_learn_request(const LearnRequest& request, const PreparedLearn& prepared,
+                                          const learning::Dataset& train, const learning::LearningData& train_data,
+                                          const learning::LearningData& eval_data, const models::dpomdp::Model& model,
+                                          int horizon, engine::ThreadPool& pool) {
+  if (train.header.scenario_hash != model.hash)
+    throw std::invalid_argument("the training data was collected on problem " + train.header.scenario_hash + " but " +
+                                model.name + " is problem " + model.hash);
+  const dpomdp::DpomdpEpisodeSource simulator(model, horizon, train.header.gamma);
+  return run_learn_request(request, prepared, train, train_data, eval_data, &simulator,
+                           learning::rollout_mean_return(simulator, pool), pool);
 }
 
 learning::LearnerResult run_learn_request(const LearnRequest& request, const PreparedLearn& prepared,

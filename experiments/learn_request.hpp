@@ -17,6 +17,7 @@
 #include "learning/episode_source.hpp"
 #include "learning/learner.hpp"
 #include "learning/learning_data.hpp"
+#include "models/dpomdp/dpomdp_model.hpp"
 #include "models/scenario.hpp"
 
 namespace experiments {
@@ -54,6 +55,13 @@ learning::LearnerResult run_learn_request(const LearnRequest& request, const Pre
                                           const learning::Dataset& train, const learning::LearningData& train_data,
                                           const learning::LearningData& eval_data, const models::Scenario* scenario,
                                           engine::ThreadPool& pool);
+
+// The same with a .dpomdp problem's simulator: episodes of `horizon` steps at the training
+// data's discount. Throws std::invalid_argument when the data was not collected on `model`.
+learning::LearnerResult run_learn_request(const LearnRequest& request, const PreparedLearn& prepared,
+                                          const learning::Dataset& train, const learning::LearningData& train_data,
+                                          const learning::LearningData& eval_data, const models::dpomdp::Model& model,
+                                          int horizon, engine::ThreadPool& pool);
 
 // The same in any environment (e.g. a .dpomdp problem's, experiments/dpomdp/dpomdp_episode_source.hpp):
 // `simulator` for learners that simulate, `rollout_return` for iSEM's selection by rollouts;

@@ -16,7 +16,6 @@
 #include "experiments/cli/command.hpp"
 #include "experiments/cli/option_bounds.hpp"
 #include "experiments/cli/scenario_path.hpp"
-#include "experiments/dpomdp/dpomdp_episode_source.hpp"
 #include "experiments/learn_request.hpp"
 #include "learning/controller_io.hpp"
 #include "learning/dataset.hpp"
@@ -270,12 +269,11 @@ int run_learn(const std::vector<std::string>& args) {
     // A .dpomdp problem's simulator: the data must come from it; its discount is the data's.
     const std::string problem_file = vm["problem"].as<std::string>();
     const auto model = models::dpomdp::load_dpomdp(problem_file);
-    if (in.train.header.scenario_hash != model.hash)
+    if (in.train.header.scenario_hash != model.hash)  // named by file here; run_learn_request checks it too
       throw std::runtime_error(in.train_file + " was collected on problem " + in.train.header.scenario_hash + " but " +
                                problem_file + " is problem " + model.hash);
-    const dpomdp::DpomdpEpisodeSource simulator(model, vm["horizon"].as<int>(), in.train.header.gamma);
-    result = run_learn_request(request, prepared, in.train, in.train_data, in.eval_data, &simulator,
-                               learning::rollout_mean_return(simulator, pool), pool);
+    result = run_learn_request(request, prepared, in.train, in.train_data, in.eval_data, model,
+                               vm["horizon"].as<int>(), pool);
   } else {
     result = run_learn_request(request, prepared, in.train, in.train_data, in.eval_data, scenario ? &*scenario : nullptr,
                                pool);

@@ -7,7 +7,6 @@
 
 #include "common.hpp"
 #include "engine/thread_pool.hpp"
-#include "experiments/dpomdp/dpomdp_episode_source.hpp"
 #include "experiments/learn_request.hpp"
 #include "learning/learner_registry.hpp"
 #include "learning/learning_data.hpp"
@@ -144,9 +143,8 @@ ControllerHandle learn(const std::string& algo, const DatasetHandle& train, cons
     const learning::LearningData eval_data = eval ? learning::prepare(ev) : train_data;
     engine::ThreadPool pool(pool_size(threads));
     if (problem) {  // the problem's simulator, at the data's discount
-      const experiments::dpomdp::DpomdpEpisodeSource simulator(*problem->model, *horizon, tr.header.gamma);
-      result = experiments::run_learn_request(request, prepared, tr, train_data, eval_data, &simulator,
-                                              learning::rollout_mean_return(simulator, pool), pool);
+      result = experiments::run_learn_request(request, prepared, tr, train_data, eval_data, *problem->model, *horizon,
+                                              pool);
     } else {
       result = experiments::run_learn_request(request, prepared, tr, train_data, eval_data,
                                               scenario ? scenario->scenario.get() : nullptr, pool);
