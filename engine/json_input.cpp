@@ -165,8 +165,12 @@ std::string describe_json(const json& v) {
 }
 
 std::string quoted_list(std::initializer_list<const char*> items) {
+  return quoted_list(std::vector<std::string>(items.begin(), items.end()));
+}
+
+std::string quoted_list(const std::vector<std::string>& items) {
   std::string out;
-  for (const char* item : items) {
+  for (const std::string& item : items) {
     if (!out.empty()) out += ", ";
     out += '"';
     out += item;
@@ -302,8 +306,7 @@ void JsonObject::only(std::initializer_list<const char*> known) const {
 void JsonObject::finish() const {
   for (auto it = value_->begin(); it != value_->end(); ++it)
     if (std::find(used_.begin(), used_.end(), it.key()) == used_.end()) {
-      std::string known;
-      for (const std::string& k : asked_) known += (known.empty() ? "\"" : ", \"") + k + "\"";
+      const std::string known = quoted_list(asked_);
       fail(it.key(), known.empty() ? "unknown key (no keys are expected here)" : "unknown key (known keys: " + known + ")");
     }
 }

@@ -54,6 +54,8 @@ std::string describe_json(const nlohmann::json& v);
 std::string format_number(double v);
 // "\"a\", \"b\", \"c\"".
 std::string quoted_list(std::initializer_list<const char*> items);
+// The same for a list known only at run time.
+std::string quoted_list(const std::vector<std::string>& items);
 
 class JsonArray;
 

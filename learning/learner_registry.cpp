@@ -42,8 +42,7 @@ std::shared_ptr<const LearnerSettings> parse_learner_settings(const Learner& lea
   const std::vector<std::string> own = learner.sections();
   for (const std::string& key : top.keys())
     if (std::find(own.begin(), own.end(), key) == own.end()) {
-      std::string known;
-      for (const auto& s : own) known += (known.empty() ? "\"" : ", \"") + s + "\"";
+      const std::string known = engine::quoted_list(own);
       top.fail(key, "is not a section of learner " + learner.name() +
                         (own.empty() ? " (it has no fields)" : " (its sections: " + known + ")"));
     }

@@ -34,11 +34,6 @@ const learning::Learner& registered(std::string_view name) {
   return *l;
 }
 
-std::string quoted_list(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "\"" : ", \"") + n + "\"";
-  return out;
-}
 
 // "learners": registered learners beyond PoEM and iSEM (those two are the M axis), each once;
 // kept in the registry's order, which orders the records.
@@ -54,7 +49,7 @@ std::vector<const learning::Learner*> read_learner_list(const engine::JsonObject
     const std::string at = root.key_path("learners") + "[" + std::to_string(i) + "]";
     const learning::Learner* l = v.is_string() ? learning::find_learner(v.get<std::string>()) : nullptr;
     if (l == nullptr || l->name() == "poem" || l->name() == "isem")
-      root.source().fail(at, "expected one of " + quoted_list(allowed) + " (PoEM and iSEM are the M axis), got " +
+      root.source().fail(at, "expected one of " + engine::quoted_list(allowed) + " (PoEM and iSEM are the M axis), got " +
                                  engine::one_line(v.dump(), 80));
     if (std::find(out.begin(), out.end(), l) != out.end())
       root.source().fail(at, "\"" + l->name() + "\" is named twice");
@@ -106,7 +101,7 @@ SweepConfig load_sweep_config(const std::string& file) {
       for (const learning::Learner* l : learning::learners())
         for (const std::string& section : l->sections())
           if (section == key && hint.empty()) hint = " (\"" + key + "\" is read by \"" + l->name() + "\": name it in \"learners\")";
-      root.fail(key, "unknown key" + hint + " (known keys: " + quoted_list(known) + ")");
+      root.fail(key, "unknown key" + hint + " (known keys: " + engine::quoted_list(known) + ")");
     }
   c.name = root.string("name", 1);
   c.description = root.string_or("description", "", 1);

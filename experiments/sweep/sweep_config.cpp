@@ -34,12 +34,6 @@ void require_distinct(const engine::JsonObject& f, const char* key, const std::v
 
 std::vector<int> to_int(const std::vector<std::int64_t>& v) { return {v.begin(), v.end()}; }
 
-// "\"a\", \"b\"" (engine::quoted_list for a list known only at run time).
-std::string quoted(const std::vector<std::string>& items) {
-  std::string out;
-  for (const auto& item : items) out += (out.empty() ? "\"" : ", \"") + item + "\"";
-  return out;
-}
 
 // Names become file and folder names.
 bool is_file_name(const std::string& name) {
@@ -96,7 +90,7 @@ void read_axes(const engine::JsonObject& grid, SweepGrid& g) {
       std::vector<std::string> names;
       for (const AxisField& f : fields) names.push_back(f.name());
       grid.fail(key, "expected \"rho\", \"K\", \"M\", \"Q\" or SECTION.FIELD naming a numeric field of a learner or of "
-                     "the evaluation (" + quoted(names) + "), got \"" + key + "\"");
+                     "the evaluation (" + engine::quoted_list(names) + "), got \"" + key + "\"");
     }
     GridAxis axis{key, field->section, field->field, field->integer, {}};
     if (axis.integer) {
@@ -139,7 +133,7 @@ void read_algorithms(const engine::JsonObject& top, SweepConfig& c) {
     const nlohmann::json& v = list.value(i);
     const std::string name = v.is_string() ? v.get<std::string>() : std::string();
     if (!v.is_string() || std::find(names.begin(), names.end(), name) == names.end()) {
-      list.fail(i, "expected one of " + quoted(names) + ", got " + engine::describe_json(v));
+      list.fail(i, "expected one of " + engine::quoted_list(names) + ", got " + engine::describe_json(v));
     }
     // A learner's own name selects by what its fields choose (a plain "isem": isem.select).
     const learning::Learner* learner = learning::find_learner(name);
@@ -205,7 +199,7 @@ FigureSpec read_figure(const engine::JsonObject& f, const SweepConfig& c, bool h
     for (const GridAxis& a : c.grid.axes) names.push_back(a.name);
     const nlohmann::json& x = f.value("x");
     if (!x.is_string() || std::find(names.begin(), names.end(), x.get<std::string>()) == names.end())
-      f.fail("x", "expected one of " + quoted(names) + ", got " + engine::describe_json(x));
+      f.fail("x", "expected one of " + engine::quoted_list(names) + ", got " + engine::describe_json(x));
     spec.x = x.get<std::string>();
   }
   spec.title = f.string_or("title", c.name + " " + spec.name, 1);
@@ -279,7 +273,7 @@ SweepConfig parse_sweep_config(const nlohmann::json& json, const std::string& fi
       if (std::find(known.begin(), known.end(), section) == known.end()) known.push_back(section);
   for (const std::string& key : top.keys())
     if (std::find(known.begin(), known.end(), key) == known.end())
-      top.fail(key, "unknown key (known keys: " + quoted(known) + ")");
+      top.fail(key, "unknown key (known keys: " + engine::quoted_list(known) + ")");
   read_identity(top, c);
   read_grid(top, c.grid);
   read_learners(top, c);
