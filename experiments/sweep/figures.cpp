@@ -12,6 +12,7 @@
 
 #include "engine/io/child_process.hpp"
 #include "engine/gnuplot_text.hpp"
+#include "engine/json_input.hpp"
 #include "engine/io/output_path.hpp"
 #include "experiments/sweep/records.hpp"
 
@@ -101,7 +102,7 @@ FigureSeries collect_series(const std::vector<SummaryRow>& rows, const std::stri
     if (x != "Q" && has_nodes(g.algorithm) && Qs.size() > 1) s << " Q=" << g.Q;
     if (x != "M" && is_isem(g.algorithm) && Ms.size() > 1) s << " M=" << g.M;
     for (const AxisValue& v : g.axes)
-      if (x != v.name && extra.at(v.name).size() > 1) s << " " << v.name << "=" << v.value;
+      if (x != v.name && extra.at(v.name).size() > 1) s << " " << v.name << "=" << engine::format_number(v.value);
     return s.str();
   };
   // Every learner's simulated episodes beside its name (0 for batch learners): the cost of its

@@ -1,5 +1,7 @@
 #include "experiments/sweep/grid_axes.hpp"
 
+#include "engine/json_input.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -78,7 +80,7 @@ std::vector<AxisValues> combinations_in(const std::vector<AxisValues>& present) 
 
 std::string axes_text(const AxisValues& axes) {
   std::ostringstream s;
-  for (const AxisValue& v : axes) s << " " << v.name << "=" << v.value;
+  for (const AxisValue& v : axes) s << " " << v.name << "=" << engine::format_number(v.value);  // distinct values, distinct texts
   return s.str();
 }
 

@@ -37,10 +37,11 @@ std::string report_markdown(const SweepConfig& config, const std::vector<Referen
            "axis to all):";
     for (const GridAxis& axis : config.grid.axes) {
       out << " " << axis.name << " (";
-      for (std::size_t i = 0; i < axis.values.size(); ++i) out << (i ? ", " : "") << axis.values[i];
+      for (std::size_t i = 0; i < axis.values.size(); ++i) out << (i ? ", " : "") << engine::format_number(axis.values[i]);
       out << ")";
     }
-    out << ".\n\n";
+    // The settings line above shows the sections' values; a cell runs with its axis value instead.
+    out << ". An axis's values replace that field's setting above in every cell it applies to.\n\n";
   }
   for (const auto& spec : config.figures)
     out << "![" << spec.title << "](fig_test_value_" << spec.name << ".png)\n![" << spec.title

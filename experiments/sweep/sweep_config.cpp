@@ -94,12 +94,23 @@ void read_axes(const engine::JsonObject& grid, SweepGrid& g) {
     }
     GridAxis axis{key, field->section, field->field, field->integer, {}};
     if (axis.integer) {
-      for (std::int64_t v : grid.integers(key, INT64_MIN / 2, INT64_MAX / 2)) axis.values.push_back(static_cast<double>(v));
+      // Held as doubles: every integer up to 2^53 is exact.
+      constexpr std::int64_t kExact = std::int64_t{1} << 53;
+      for (std::int64_t v : grid.integers(key, -kExact, kExact)) axis.values.push_back(static_cast<double>(v));
     } else {
       axis.values = grid.numbers(key, engine::Interval::any());
     }
     require_distinct(grid, key.c_str(), axis.values);
     g.axes.push_back(std::move(axis));
+  }
+  // Every combination of the axes' values gets its own parsed settings: bound their number before
+  // any is made, so a large grid fails with its size instead of exhausting time or memory.
+  constexpr double kMaxCombinations = 4096;
+  double combinations = 1;
+  for (const GridAxis& a : g.axes) {
+    combinations *= static_cast<double>(a.values.size());
+    if (combinations > kMaxCombinations)
+      grid.fail(a.name, "the extra axes have more than 4096 combinations of values; split the sweep");
   }
   std::sort(g.axes.begin(), g.axes.end(), [](const GridAxis& a, const GridAxis& b) { return a.name < b.name; });
 }

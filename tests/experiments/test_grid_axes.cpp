@@ -126,6 +126,17 @@ TEST_CASE("bad grid axes are refused naming the file, the axis and what was expe
   json figure = parse_minimal_with({{"awr.beta", {1, 2}}});
   figure["figures"] = json::array({{{"name", "b"}, {"x", "awr.beta"}, {"where", {{"awr.beta", 3}}}}});
   CHECK_THAT(error_of(figure), Catch::Contains("figures[0].where") && Catch::Contains("expected a value of grid.awr.beta"));
+  // 100 x 100 combinations: refused by their number, before any is parsed.
+  json many = json::array(), more = json::array();
+  for (int i = 1; i <= 100; ++i) {
+    many.push_back(0.01 * i);
+    more.push_back(i);
+  }
+  CHECK_THAT(error_of(parse_minimal_with({{"awr.beta", many}, {"awr.w_max", more}})),
+             Catch::Contains("grid.") && Catch::Contains("more than 4096 combinations"));
+  // Integer axes are held exactly: beyond 2^53 is out of range.
+  CHECK_THAT(error_of(parse_minimal_with({{"mcem.iterations", {std::int64_t{1} << 60}}}, {"mcem"})),
+             Catch::Contains("mcem.iterations") && Catch::Contains("expected an integer in"));
 }
 
 TEST_CASE("two values of a learner field give two cells whose records are the runs with that value", "[sweep][axes]") {
