@@ -267,6 +267,9 @@ void backward_n(const Controller& c, const RowMatrix& delta_t, const detail::Age
   using namespace detail;
   const int Q = c.nodes();
   const std::span<const int> obs = dec.observation, act = dec.action, slot = dec.slot;
+  // The counts are indexed by slot: data prepared without them (detail::decisions_of gives an
+  // empty span) cannot run the backward pass.
+  if (slot.size() != obs.size()) throw std::logic_error("backward_n: the decisions carry no observation slots");
   const std::span<const double> C = weights.value;
   const std::span<const int> Ce = weights.exponent;
   const std::size_t jstart = dec.size() - 1;
