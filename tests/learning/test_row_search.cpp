@@ -122,7 +122,6 @@ TEST_CASE("rowsearch reaches the brute-force optimum of a separable problem", "[
   }
   REQUIRE(ties == 0);
   REQUIRE(best == Approx(0.4 + 0.5 + 0.3 + 0.5 + 0.4 + 0.3));
-  (void)best_code;
 
   SyntheticSource source;
   engine::ThreadPool pool(2);
@@ -133,7 +132,9 @@ TEST_CASE("rowsearch reaches the brute-force optimum of a separable problem", "[
   const auto start = all_at(0);
   const auto r = learning::run_row_search(start, {}, source, s, 17, pool);
   CHECK(exact(r.controller) == Approx(best));
-  CHECK(exact(r.controller) > exact(start));
+  // Row for row, the brute force's optimum (code: agent-major, row-minor, base 3).
+  for (int n = 0, x = best_code; n < kAgents; ++n)
+    for (int j = 0; j < kRows; ++j, x /= 3) CHECK(choice(r.controller.agents[static_cast<std::size_t>(n)], j) == x % 3);
   // Every round's accounting: N screening, N per candidate, V for the controller before the
   // changes and V per change tried.
   std::size_t episodes = 0;

@@ -134,10 +134,12 @@ TEST_CASE("victim states and event kinds have the names models/trace_format.md g
   for (std::size_t p = line.find("`\""); p != std::string::npos; p = line.find("`\"", p + 1))
     documented.push_back(line.substr(p + 2, line.find("\"`", p) - p - 2));
   REQUIRE(documented == std::vector<std::string>(kVictimStatusNames.begin(), kVictimStatusNames.end()));
-  for (std::size_t i = 0; i < kVictimStatusNames.size(); ++i) {
-    const auto s = static_cast<VictimStatus>(i);
-    REQUIRE(parse_victim_status(victim_status_name(s)) == s);
-  }
+  // The names of the documented states, written out: each enum value has its own.
+  REQUIRE(parse_victim_status("waiting") == VictimStatus::waiting);
+  REQUIRE(parse_victim_status("carried") == VictimStatus::carried);
+  REQUIRE(parse_victim_status("delivered") == VictimStatus::delivered);
+  REQUIRE(parse_victim_status("dead") == VictimStatus::dead);
+  REQUIRE(std::string(victim_status_name(VictimStatus::dead)) == "dead");
   REQUIRE_FALSE(parse_victim_status("saved").has_value());
 
   // The events table: one row "| `kind` | fields | meaning |" per kind, in EventKind order.
