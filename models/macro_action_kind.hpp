@@ -11,7 +11,7 @@
 // every robot, episode and thread; the per-robot state of a running macro-action is the
 // simulator's MacroActionState, reset at each start.
 //
-// Kinds register themselves by id in the MacroActionRegistry (macro_action_registry.hpp) from
+// Kinds register themselves by id in the MacroActionRegistry (macro_action_kind_registry.hpp) from
 // their own source file (models/macro_action_kinds/<id>.cpp for the built-in ones, or a robot
 // type's file); a robot type lists the macro-actions it offers, in index order, as
 // MacroAction values (a kind and its parameter).

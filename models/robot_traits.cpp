@@ -6,7 +6,6 @@ RobotTraits read_robot_traits(const engine::JsonObject& p, bool ground, TraitKey
   const bool carrier = keys == TraitKeys::carrier;
   RobotTraits t;
   t.ground = ground;
-  t.carry_capacity = 0;
   t.radius = p.number("radius", engine::Interval::positive(10.0));
   t.senses_health = p.boolean("senses_health");
   if (carrier) t.carry_capacity = static_cast<int>(p.integer("carry_capacity", 0, 100));
